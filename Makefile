@@ -1,0 +1,28 @@
+# Two entry points, both self-contained on a fresh machine:
+#   make test   create .venv, install, run the test suite
+#   make book   create .venv, install, run the main job and build the book into _build/html
+PYTHON ?= python3
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: test book bench clean
+
+$(STAMP): requirements.txt pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+book: $(STAMP)
+	$(PY) -m ikgeo book
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_ik.py
+
+clean:
+	rm -rf _build .pytest_cache

@@ -1,0 +1,44 @@
+# Jupyter Book 1.x. Notebooks are executed by papermill (`python -m ikgeo run`), never by the build.
+title: "ikgeo — the intrinsic geometry of diffusion models under constrained IK"
+author: ikgeo contributors
+copyright: "2026"
+only_build_toc_files: true
+
+execute:
+  execute_notebooks: "off"
+
+bibtex_bibfiles:
+  - book/references.bib
+
+sphinx:
+  extra_extensions:
+    - sphinxcontrib.bibtex
+  config:
+    bibtex_reference_style: author_year
+    numfig: true
+    math_number_all: false
+    mathjax3_config:
+      tex:
+        macros:
+          Real: "\\mathbb{R}"
+          Set: ["\\left\\{#1\\right\\}", 1]
+          Matrix: ["\\mathbf{#1}", 1]
+          LieGroupSE: ["\\mathrm{SE}(#1)", 1]
+          LieGroupSO: ["\\mathrm{SO}(#1)", 1]
+          Norm: ["\\left\\lVert#1\\right\\rVert", 1]
+          Trace: ["\\operatorname{tr}\\left(#1\\right)", 1]
+          Transpose: ["{#1}^{\\top}", 1]
+          Inv: ["{#1}^{-1}", 1]
+          Identity: "\\mathbf{I}"
+          Zero: "\\mathbf{0}"
+          NormalDistribution: ["\\mathcal{N}\\left(#1, #2\\right)", 2]
+          ArgMax: ["\\operatorname*{arg\\,max}_{#1}", 1]
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+
+exclude_patterns: [".venv/*", "_build/*", ".cache/*", "notebooks/*", "benchmarks/*", "tests/*", "models/*", "results/*", "README.md", "ikgeo/*", ".pytest_cache/*"]

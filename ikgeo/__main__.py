@@ -1,0 +1,5 @@
+import sys
+
+from ikgeo.cli import main
+
+sys.exit(main())

@@ -1,0 +1,51 @@
+# Numbers reported by the paper, kept once, as data. Each block names its table.
+# Tables and figures of this project show these as "paper" beside "this run";
+# nothing here is used as an input to a computation, except where a test checks
+# that the code reproduces it (selection vectors, intrinsic dimensions).
+
+constraint_definitions:   # Table tab:constraint-defs: selection m = (m1 m2 m3 | m4 m5 m6), codimension k
+  plane:             {m: "001|000", k: 1}
+  line:              {m: "011|000", k: 2}
+  position:          {m: "111|000", k: 3}
+  orientation:       {m: "000|111", k: 3}
+  plane+orientation: {m: "001|111", k: 4}
+  line+orientation:  {m: "011|110", k: 4}
+  se3:               {m: "111|111", k: 6}
+
+intrinsic_dimension:      # Table tab:constraints, "Free (ID)" columns
+  ur5:   {plane: 5, line: 4, position: 3, orientation: 3, plane+orientation: 2, line+orientation: 2, se3: 0}
+  panda: {plane: 6, line: 5, position: 4, orientation: 4, plane+orientation: 3, line+orientation: 3, se3: 1}
+
+workspace_bounds:         # Table tab:workspace-bounds: cylindrical shell, metres
+  ur5:   {r_min: 0.20, r_max: 0.70, z_min: -0.10, z_max: 0.80}
+  panda: {r_min: 0.10, r_max: 0.85, z_min: -0.10, z_max: 1.10}
+
+target_sampling:          # Table tab:target-sampling: targets, cap per target (null = all branches),
+                          # and configurations kept ("Total", thousands) as UR5 / Franka
+  plane:             {targets: 400,  cap: 600,  total_k: {ur5: 240, panda: 240}}
+  line:              {targets: 600,  cap: 400,  total_k: {ur5: 239, panda: 211}}
+  position:          {targets: 3000, cap: 200,  total_k: {ur5: 546, panda: 577}}
+  orientation:       {targets: 800,  cap: 600,  total_k: {ur5: 274, panda: 106}}
+  plane+orientation: {targets: 1000, cap: 300,  total_k: {ur5: 300, panda: 299}}
+  line+orientation:  {targets: 800,  cap: 500,  total_k: {ur5: 240, panda: 95}}
+  se3:               {targets: 8000, cap: null, total_k: {ur5: 62,  panda: 255}}
+
+panda_q7_interval: [-2.9671, 2.9671]   # Appendix "IK solver and solution recovery" (the URDF says ±2.8973)
+
+size_sweep_compare:       # Table tab:size-sweep-compare: median errors, position mm / orientation deg (null = not fixed)
+  panda:
+    plane:             {per_family: {pos_mm: 9.7,  orn_deg: null}, joint: {pos_mm: 4.1,  orn_deg: null}}
+    line:              {per_family: {pos_mm: 18.3, orn_deg: null}, joint: {pos_mm: 8.2,  orn_deg: null}}
+    position:          {per_family: {pos_mm: 23.3, orn_deg: null}, joint: {pos_mm: 12.5, orn_deg: null}}
+    orientation:       {per_family: {pos_mm: null, orn_deg: 5.7},  joint: {pos_mm: null, orn_deg: 2.3}}
+    plane+orientation: {per_family: {pos_mm: 9.4,  orn_deg: 6.1},  joint: {pos_mm: 4.7,  orn_deg: 2.2}}
+    line+orientation:  {per_family: {pos_mm: 21.2, orn_deg: 4.6},  joint: {pos_mm: 10.7, orn_deg: 2.0}}
+    se3:               {per_family: {pos_mm: 18.1, orn_deg: 3.7},  joint: {pos_mm: 12.0, orn_deg: 2.4}}
+  ur5:
+    plane:             {per_family: {pos_mm: 8.9,  orn_deg: null}, joint: {pos_mm: 4.7,  orn_deg: null}}
+    line:              {per_family: {pos_mm: 14.0, orn_deg: null}, joint: {pos_mm: 7.2,  orn_deg: null}}
+    position:          {per_family: {pos_mm: 28.9, orn_deg: null}, joint: {pos_mm: 11.7, orn_deg: null}}
+    orientation:       {per_family: {pos_mm: null, orn_deg: 4.4},  joint: {pos_mm: null, orn_deg: 2.0}}
+    plane+orientation: {per_family: {pos_mm: 8.8,  orn_deg: 3.1},  joint: {pos_mm: 4.9,  orn_deg: 1.7}}
+    line+orientation:  {per_family: {pos_mm: 14.6, orn_deg: 4.3},  joint: {pos_mm: 7.8,  orn_deg: 3.5}}
+    se3:               {per_family: {pos_mm: 12.4, orn_deg: 3.4},  joint: {pos_mm: 9.1,  orn_deg: 2.3}}

@@ -1,0 +1,27 @@
+import numpy as np
+import pytest
+
+import ikgeo
+
+
+@pytest.fixture(params=["ur5", "panda"])
+def robot(request):
+    return ikgeo.load_robot(request.param)
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
+
+
+def wrap_diff(a, b):
+    """Angle differences a − b wrapped into (−π, π]."""
+    return np.pi - np.mod(np.pi - (a - b), 2 * np.pi)
+
+
+def sigma_min(robot, q):
+    """Smallest singular value (B,) of the Jacobian of the joints IK solves for (Panda: q1..q6)."""
+    J = robot.jacobian(q)
+    if robot.spec.redundant_joint is not None:
+        J = np.delete(J, robot.spec.redundant_joint, axis=2)
+    return np.linalg.svd(J, compute_uv=False)[:, -1]
