@@ -34,6 +34,47 @@ def _families(args) -> int:
     return 0
 
 
+def _data(args) -> int:
+    """Build (or load from cache) the datasets and write results/<preset>/<robot>/dataset.json."""
+    import json
+
+    from ikgeo import data
+    from ikgeo.constraints import FAMILY_NAMES
+    from ikgeo.presets import get_preset
+    from ikgeo.reference import paper_reference
+
+    preset = get_preset(args.preset)
+    robots = ["ur5", "panda"] if args.robot == "all" else [args.robot]
+    splits = list(data.SPLITS) if args.split == "all" else [args.split]
+    totals = paper_reference()["target_sampling"]
+    for robot in robots:
+        built = {s: data.build(robot, preset, s, args.seed, progress=not args.quiet) for s in splits}
+        report = {"robot": robot, "preset": preset.name, "seed": preset.seed if args.seed is None else args.seed,
+                  "families": {}}
+        print(f"\n{robot} @ {preset.name}: configurations per family")
+        head = f"{'family':<20}" + "".join(f" {s + ' targets':>14} {s + ' configs':>14}" for s in splits)
+        head += f" {'paper total':>12} {'ratio':>7}" if "train" in splits else ""
+        print(head)
+        for fi, name in enumerate(FAMILY_NAMES):
+            row, entry = f"{name:<20}", {}
+            for s, ds in built.items():
+                n_t, n_c = int((ds.target_family == fi).sum()), ds.counts()[name]
+                entry[s] = {"targets": n_t, "configurations": n_c}
+                row += f" {n_t:>14,} {n_c:>14,}"
+            if "train" in built:
+                paper = totals[name]["total_k"][robot] * 1000
+                entry["paper_total"] = paper
+                entry["ratio_to_paper"] = round(entry["train"]["configurations"] / paper, 4)
+                row += f" {paper:>12,} {entry['ratio_to_paper']:>7.2f}"
+            report["families"][name] = entry
+            print(row)
+        out = REPO / "results" / preset.name / robot / "dataset.json"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(report, indent=2) + "\n")
+        print(f"written {out.relative_to(REPO)}")
+    return 0
+
+
 def _book(args) -> int:
     """Build the Jupyter Book into _build/html (warnings fail the build)."""
     cmd = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(REPO), "-W", "--keep-going"]
@@ -54,6 +95,19 @@ def build_parser() -> argparse.ArgumentParser:
                      help="robot to compute intrinsic dimensions for (default: all)")
     fam.add_argument("--seed", type=int, default=0, help="seed of the random on-manifold configurations (default: 0)")
     fam.set_defaults(func=_families)
+    dat = sub.add_parser(
+        "data", help="generate the training / evaluation datasets (cached)",
+        description="Sample targets per constraint family, solve analytic IK for every branch, remove "
+                    "near-duplicates and cache the result under $IKGEO_CACHE (default .cache/ikgeo). Prints the "
+                    "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json.")
+    dat.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="which robot (default: all)")
+    dat.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
+                     help="smoke: seconds, for tests; cpu: the default (the book); paper: the paper's counts")
+    dat.add_argument("--split", choices=["train", "eval", "all"], default="all",
+                     help="train: capped training sets; eval: held-out targets with complete solution sets")
+    dat.add_argument("--seed", type=int, default=None, help="random seed (default: the preset's)")
+    dat.add_argument("--quiet", action="store_true", help="no progress bars")
+    dat.set_defaults(func=_data)
     book = sub.add_parser("book", help="build the Jupyter Book into _build/html",
                           description="Build the book with `jupyter-book build . -W` (a warning fails the build).")
     book.set_defaults(func=_book)

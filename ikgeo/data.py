@@ -1,0 +1,419 @@
+"""Datasets: per-family target sampling, pooled IK, near-duplicate removal, hashed cache.
+
+Paper: Appendix "Task-space target sampling", Tables ``tab:workspace-bounds`` and
+``tab:target-sampling``, Appendix "IK solver and solution recovery".
+
+Every target fixes the constrained DoFs of its family; the free DoFs are sampled or swept
+to make full-pose IK queries whose in-limit solutions, pooled per target, populate the
+target's manifold:
+
+=================  ==========================================  ==========================================
+family             target (fixed)                              queries (free DoFs)
+=================  ==========================================  ==========================================
+plane              p_z* on a uniform grid over [z_min, z_max]  (p_x, p_y) uniform in the shell, R(q_rand)
+line               (p_y*, p_z*) of a point uniform in shell    p_x along the line inside the shell, R(q_rand)
+position           p* uniform in the shell                     R(q_rand)
+orientation        R* = R(q_seed)                              grid ball of positions about p(q_seed) ∩ shell
+plane+orientation  p_z*, R* of a seed pose f(q_seed)           (p_x, p_y) uniform in the shell
+line+orientation   p_y*, p_z*, R* e_z of f(q_seed)             30 × 30 grid: p_x along the line × rotation about e_z
+se3                f(q_seed)                                   the target itself (every branch)
+=================  ==========================================  ==========================================
+
+Seeds q_seed are uniform in-limit configurations whose flange lies in the shell. Pooled
+solutions of a target are filtered to the joint limits (by the IK), thinned greedily in
+query order — a configuration is kept only if its ℓ2 distance in raw joint angles to every
+configuration already kept exceeds 0.05 rad — and capped. SE(3) keeps every branch. The
+``eval`` split draws new targets from another random stream (plane heights uniformly at
+random rather than on the training grid) and keeps each target's complete, uncapped
+solution set.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+from scipy.spatial.transform import Rotation
+from tqdm.auto import tqdm
+
+from ikgeo._checks import check_choice
+from ikgeo.constraints import FAMILY_NAMES, encode_conditions, get_family
+from ikgeo.presets import content_hash, get_preset
+from ikgeo.robots import load_robot
+
+__all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy"]
+
+SPLITS = ("train", "eval")
+DATA_VERSION = 1  # bump when the generating code changes what it produces
+_REPO = Path(__file__).resolve().parent.parent
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """Configurations and their targets.
+
+    Per configuration (N rows): ``q`` (N,n) rad, ``family`` (N,) index into
+    :data:`ikgeo.FAMILY_NAMES`, ``target`` (N,) index into the target arrays, ``condition``
+    (N,15) the encoded target. Per target (T rows): ``target_family`` (T,), ``target_p``
+    (T,3) m, ``target_R`` (T,3,3) (entries the family leaves free are placeholders: p 0,
+    R identity), ``target_condition`` (T,15). For ``eval`` every target's rows are its
+    complete solution set.
+    """
+
+    robot: str
+    split: str
+    q: np.ndarray
+    family: np.ndarray
+    target: np.ndarray
+    condition: np.ndarray
+    target_family: np.ndarray
+    target_p: np.ndarray
+    target_R: np.ndarray
+    target_condition: np.ndarray
+
+    ARRAYS = ("q", "family", "target", "condition", "target_family", "target_p", "target_R", "target_condition")
+
+    def counts(self) -> dict[str, int]:
+        """Configurations per family name."""
+        c = np.bincount(self.family, minlength=len(FAMILY_NAMES))
+        return {name: int(c[i]) for i, name in enumerate(FAMILY_NAMES)}
+
+    def solutions_of(self, target: int) -> np.ndarray:
+        """Configurations (m,n) of one target."""
+        return self.q[self.target == target]
+
+    def constraint(self, target: int):
+        """The :class:`ikgeo.Constraint` of one target."""
+        from ikgeo.constraints import Constraint
+
+        return Constraint(int(self.target_family[target]), self.target_p[target], self.target_R[target])
+
+    def family_targets(self, family) -> np.ndarray:
+        """Target indices (T_f,) of one family."""
+        return np.flatnonzero(self.target_family == FAMILY_NAMES.index(get_family(family).name))
+
+
+# ---------------------------------------------------------------------------- sampling
+def sample_shell(rng: np.random.Generator, count: int, workspace) -> np.ndarray:
+    """Positions (count,3) m uniform in the cylindrical shell r∈[r_min,r_max], z∈[z_min,z_max]."""
+    r_min, r_max, z_min, z_max = workspace
+    r = np.sqrt(rng.uniform(r_min**2, r_max**2, count))
+    th = rng.uniform(-np.pi, np.pi, count)
+    return np.stack([r * np.cos(th), r * np.sin(th), rng.uniform(z_min, z_max, count)], axis=1)
+
+
+def in_shell(p: np.ndarray, workspace) -> np.ndarray:
+    """Mask (B,) of positions (B,3) inside the shell."""
+    r_min, r_max, z_min, z_max = workspace
+    r = np.hypot(p[:, 0], p[:, 1])
+    return (r >= r_min) & (r <= r_max) & (p[:, 2] >= z_min) & (p[:, 2] <= z_max)
+
+
+def random_orientations(robot, rng: np.random.Generator, count: int) -> np.ndarray:
+    """Orientations R(q_rand) (count,3,3) of uniform in-limit configurations."""
+    return robot.fk(robot.random_configurations(count, rng))[1]
+
+
+def seed_poses(robot, rng: np.random.Generator, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Poses f(q_seed) (count,3), (count,3,3) of in-limit configurations whose flange is in the shell."""
+    ps, Rs, have = [], [], 0
+    while have < count:
+        p, R = robot.fk(robot.random_configurations(2 * (count - have) + 16, rng))
+        ok = in_shell(p, robot.spec.workspace)
+        ps.append(p[ok])
+        Rs.append(R[ok])
+        have += int(ok.sum())
+    return np.concatenate(ps)[:count], np.concatenate(Rs)[:count]
+
+
+def _line_x(rng, y: np.ndarray, count: int, workspace) -> np.ndarray:
+    """p_x (T,count) uniform on the part of the line {y, z fixed} inside the annulus."""
+    r_min, r_max = workspace[:2]
+    lo = np.sqrt(np.maximum(r_min**2 - y**2, 0.0))[:, None]
+    hi = np.sqrt(np.maximum(r_max**2 - y**2, 0.0))[:, None]
+    mag = rng.uniform(size=(len(y), count)) * (hi - lo) + lo
+    return mag * rng.choice([-1.0, 1.0], size=(len(y), count))
+
+
+RANDOM_QUERY_FAMILIES = ("plane", "line", "position", "plane+orientation")  # queried in rounds until the cap binds
+
+
+def _sample_targets(robot, family: str, rng, count: int, split: str):
+    """Targets of ``family``: p* (T,3), R* (T,3,3) and the seed / sampled point (T,3) queries start from."""
+    ws = robot.spec.workspace
+    z_min, z_max = ws[2:]
+    eye = np.broadcast_to(np.eye(3), (count, 3, 3)).copy()
+    if family == "plane":
+        z = np.linspace(z_min, z_max, count) if split == "train" else rng.uniform(z_min, z_max, count)
+        point = np.stack([np.zeros(count), np.zeros(count), z], axis=1)
+        return point, eye, point
+    if family == "line":
+        point = sample_shell(rng, count, ws)
+        return point * np.array([0.0, 1.0, 1.0]), eye, point
+    if family == "position":
+        point = sample_shell(rng, count, ws)
+        return point, eye, point
+    point, R = seed_poses(robot, rng, count)
+    keep = {"orientation": (0, 0, 0), "plane+orientation": (0, 0, 1), "line+orientation": (0, 1, 1),
+            "se3": (1, 1, 1)}[family]
+    return point * np.array(keep, dtype=float), R, point
+
+
+def _sample_queries(robot, family: str, data, rng, tp, tR, point, rows: np.ndarray, nq: int):
+    """Full-pose IK queries for the targets ``rows``: p (Q,3), R (Q,3,3), owning target (Q,).
+
+    Random-query families draw ``nq`` per target; the grid families (orientation,
+    line+orientation) and se3 ignore ``nq``. Queries outside the shell are dropped.
+    """
+    ws = robot.spec.workspace
+    r_max = ws[1]
+    T = len(rows)
+    tp, tR, point = tp[rows], tR[rows], point[rows]
+    if family in ("plane", "plane+orientation"):
+        qp = sample_shell(rng, T * nq, ws)
+        qp[:, 2] = np.repeat(point[:, 2], nq)
+    elif family == "line":
+        x = _line_x(rng, point[:, 1], nq, ws)
+        qp = np.stack([x.ravel(), np.repeat(point[:, 1], nq), np.repeat(point[:, 2], nq)], axis=1)
+    elif family == "position":
+        qp = np.repeat(point, nq, axis=0)
+    elif family == "orientation":
+        g = np.linspace(-data.ball_radius, data.ball_radius, data.ball_points_per_axis)
+        grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+        grid = grid[np.linalg.norm(grid, axis=1) <= data.ball_radius + 1e-12]
+        nq = len(grid)
+        qp = (point[:, None, :] + grid[None]).reshape(-1, 3)
+        qR = np.repeat(tR, nq, axis=0)
+    elif family == "line+orientation":
+        nx, npsi = data.line_orientation_grid
+        nq = nx * npsi
+        xmax = np.sqrt(np.maximum(r_max**2 - point[:, 1] ** 2, 0.0))
+        x = np.linspace(-1.0, 1.0, nx)[None, :] * xmax[:, None]  # points inside r_min are dropped below
+        psi = np.linspace(0.0, 2 * np.pi, npsi, endpoint=False)
+        Rz = Rotation.from_euler("z", psi[:, None]).as_matrix()  # (npsi,3,3)
+        shape = (T, nx, npsi)
+        qp = np.stack([np.broadcast_to(x[:, :, None], shape), np.broadcast_to(point[:, 1, None, None], shape),
+                       np.broadcast_to(point[:, 2, None, None], shape)], axis=-1).reshape(-1, 3)
+        qR = np.broadcast_to((tR[:, None] @ Rz[None])[:, None], shape + (3, 3)).reshape(-1, 3, 3)
+    else:  # se3
+        nq = 1
+        qp, qR = point.copy(), tR.copy()
+    if family in ("plane", "line", "position"):
+        qR = random_orientations(robot, rng, T * nq)
+    elif family == "plane+orientation":
+        qR = np.repeat(tR, nq, axis=0)
+    owner = np.repeat(rows, nq)
+    keep = in_shell(qp, ws)
+    return qp[keep], qR[keep], owner[keep]
+
+
+def dedup_greedy(q: np.ndarray, group: np.ndarray, tol: float) -> np.ndarray:
+    """Mask (N,) of rows kept by greedy near-duplicate removal within each group.
+
+    Rows are visited in order; a row is kept iff its ℓ2 distance to every kept earlier row
+    of the same group exceeds ``tol``. One KD-tree over all groups (the group index is an
+    extra coordinate, spaced far beyond ``tol``) finds every close pair at once.
+    """
+    if len(q) == 0:
+        return np.zeros(0, bool)
+    pts = np.concatenate([q, (group.astype(float) * (10.0 * tol + 100.0))[:, None]], axis=1)
+    pairs = cKDTree(pts).query_pairs(tol, output_type="ndarray")
+    removed = np.zeros(len(q), bool)
+    if len(pairs):
+        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+        rm = bytearray(len(q))
+        for i, j in zip(pairs[:, 0].tolist(), pairs[:, 1].tolist()):
+            if not rm[i]:
+                rm[j] = 1
+        removed = np.frombuffer(bytes(rm), dtype=np.uint8).astype(bool)
+    return ~removed
+
+
+def _cap(group: np.ndarray, cap: int | None) -> np.ndarray:
+    """Mask keeping the first ``cap`` rows of each group (rows sorted by group)."""
+    if cap is None or len(group) == 0:
+        return np.ones(len(group), bool)
+    starts = np.r_[0, np.flatnonzero(np.diff(group)) + 1]
+    first = np.repeat(starts, np.diff(np.r_[starts, len(group)]))
+    return (np.arange(len(group)) - first) < cap
+
+
+def _solve(robot, qp, qR, owner, chunk: int):
+    """Every in-limit solution of the queries, ordered by target, then query, then branch."""
+    Qs, ts = [], []
+    for start in range(0, len(qp), chunk):
+        Q, idx = robot.ik_batch(qp[start:start + chunk], qR[start:start + chunk])
+        Qs.append(Q)
+        ts.append(owner[start:start + chunk][idx])
+    Q, tgt = np.concatenate(Qs), np.concatenate(ts)
+    order = np.argsort(tgt, kind="stable")
+    return Q[order], tgt[order]
+
+
+def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
+    """Targets of one family and their kept configurations (sorted by target)."""
+    sampling = data.sampling(family)
+    count = sampling.targets if split == "train" else data.eval_targets
+    cap = sampling.cap if split == "train" else None
+    tp, tR, point = _sample_targets(robot, family, rng, count, split)
+    rounds = (data.max_rounds if split == "train" else data.eval_rounds) if family in RANDOM_QUERY_FAMILIES else 1
+    Q = np.zeros((0, robot.n))
+    tgt = np.zeros(0, np.int64)
+    active = np.arange(count)
+    bar = tqdm(total=count, desc=f"{robot.name} {split} {family}", unit="target", disable=not progress, leave=False)
+    for _ in range(rounds):
+        qp, qR, owner = _sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
+        Qn, tn = _solve(robot, qp, qR, owner, data.chunk_queries)
+        # kept rows first within each target, so greedy removal never drops what it kept before
+        Q, tgt = np.concatenate([Q, Qn]), np.concatenate([tgt, tn])
+        order = np.argsort(tgt, kind="stable")
+        Q, tgt = Q[order], tgt[order]
+        if family != "se3":
+            keep = dedup_greedy(Q, tgt, data.dedup_tol)
+            Q, tgt = Q[keep], tgt[keep]
+        keep = _cap(tgt, cap)
+        Q, tgt = Q[keep], tgt[keep]
+        if cap is None:
+            bar.update(len(active) if _ == rounds - 1 else 0)
+            continue
+        done = np.bincount(tgt, minlength=count) >= cap
+        bar.update(int(done[active].sum()))
+        active = active[~done[active]]
+        if len(active) == 0:
+            break
+    bar.update(bar.total - bar.n)
+    bar.close()
+    return tp, tR, Q, tgt
+
+
+def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
+    data = preset.data
+    robot_index = sorted(["ur5", "panda"]).index(robot.name) if robot.name in ("ur5", "panda") else 99
+    parts = {k: [] for k in Dataset.ARRAYS}
+    offset = 0
+    for fi, family in enumerate(FAMILY_NAMES):
+        rng = np.random.default_rng([seed, robot_index, SPLITS.index(split), fi])
+        tp, tR, Q, tgt = _family_rows(robot, family, data, rng, split, progress)
+        # drop targets without any solution (unreachable full poses), renumber the rest
+        used = np.unique(tgt)
+        remap = np.full(len(tp), -1)
+        remap[used] = np.arange(len(used))
+        tcond = encode_conditions(robot, family, tp[used], tR[used])
+        parts["q"].append(Q)
+        parts["family"].append(np.full(len(Q), fi, np.int8))
+        parts["target"].append((remap[tgt] + offset).astype(np.int32))
+        parts["condition"].append(tcond[remap[tgt]].astype(np.float32))
+        parts["target_family"].append(np.full(len(used), fi, np.int8))
+        parts["target_p"].append(tp[used])
+        parts["target_R"].append(tR[used])
+        parts["target_condition"].append(tcond.astype(np.float32))
+        offset += len(used)
+    return Dataset(robot=robot.name, split=split, **{k: np.concatenate(v) for k, v in parts.items()})
+
+
+# ---------------------------------------------------------------------------- cache
+def cache_dir() -> Path:
+    """Cache root: ``$IKGEO_CACHE`` or ``.cache/ikgeo`` in the repository."""
+    return Path(os.environ.get("IKGEO_CACHE", _REPO / ".cache" / "ikgeo"))
+
+
+def _writable_dir(path: Path) -> Path:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path):
+            pass
+    except OSError as e:
+        raise ValueError(f"cache directory {path} is not writable ({e.strerror}); set IKGEO_CACHE to a writable "
+                         f"directory") from None
+    return path
+
+
+def _library_versions() -> dict[str, str]:
+    from importlib.metadata import version
+
+    import ikgeo
+
+    out = {"ikgeo": ikgeo.__version__, "numpy": np.__version__}
+    for dist in ("scipy", "EAIK", "pin", "example-robot-data"):
+        try:
+            out[dist] = version(dist)
+        except Exception:  # pragma: no cover
+            out[dist] = "unknown"
+    return out
+
+
+def _atomic_write(path: Path, write) -> None:
+    """Call ``write(tmp_path)`` then rename onto ``path``; nothing is left behind on failure."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def dataset_key(robot: str, preset, split: str, seed: int) -> str:
+    """Cache key: hash of every input of the dataset."""
+    return content_hash({"data": content_hash(preset.data), "robot": robot, "split": split, "seed": seed,
+                         "version": DATA_VERSION})
+
+
+def _sha256(a: np.ndarray) -> str:
+    import hashlib
+
+    return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
+
+
+def build(robot, preset="cpu", split: str = "train", seed: int | None = None, *, progress: bool = True,
+          use_cache: bool = True) -> Dataset:
+    """The dataset of ``robot`` ('ur5', 'panda' or a Robot) at ``preset`` for ``split``.
+
+    ``split``: 'train' (capped per-target sets) or 'eval' (held-out targets, complete
+    solution sets). ``seed`` defaults to the preset's. Cached under
+    :func:`cache_dir`/datasets by a key of every input; a cached file is reused only when
+    every input matches.
+    """
+    robot = load_robot(robot) if isinstance(robot, str) or robot is None else robot
+    preset = get_preset(preset)
+    check_choice(split, SPLITS, "split")
+    seed = preset.seed if seed is None else seed
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise ValueError(f"seed must be an integer, got {seed!r}")
+    seed = int(seed)
+    key = dataset_key(robot.name, preset, split, seed)
+    root = cache_dir() / "datasets"
+    stem = f"{robot.name}-{split}-{preset.name}-{key}"
+    npz, manifest = root / f"{stem}.npz", root / f"{stem}.json"
+    if use_cache and npz.exists() and manifest.exists():
+        with np.load(npz) as f:
+            return Dataset(robot=robot.name, split=split, **{k: f[k] for k in Dataset.ARRAYS})
+    _writable_dir(root)
+    ds = _generate(robot, preset, split, seed, progress)
+    arrays = {k: getattr(ds, k) for k in Dataset.ARRAYS}
+    _atomic_write(npz, lambda tmp: np.savez(open(tmp, "wb"), **arrays))
+    meta = {
+        "robot": robot.name, "split": split, "preset": preset.name, "seed": seed, "key": key,
+        "data_version": DATA_VERSION, "counts": ds.counts(),
+        "targets": {name: int((ds.target_family == i).sum()) for i, name in enumerate(FAMILY_NAMES)},
+        "sha256": {k: _sha256(v) for k, v in arrays.items()}, "libraries": _library_versions(),
+    }
+    _atomic_write(manifest, lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=2) + "\n"))
+    return ds
+
+
+def manifest_of(robot: str, preset, split: str, seed: int | None = None) -> dict:
+    """The manifest JSON of a built dataset (build it first)."""
+    preset = get_preset(preset)
+    seed = preset.seed if seed is None else seed
+    key = dataset_key(robot, preset, split, seed)
+    path = cache_dir() / "datasets" / f"{robot}-{split}-{preset.name}-{key}.json"
+    return json.loads(path.read_text())
+

@@ -1,0 +1,117 @@
+"""Presets: ``smoke`` (tests, seconds), ``cpu`` (default; the rendered book), ``paper``.
+
+Each preset is a frozen dataclass; :func:`content_hash` of a part of it keys every cached
+artifact made from that part, so a changed field never reuses a stale file.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+
+from ikgeo._checks import check_choice
+
+__all__ = ["FamilySampling", "DataPreset", "Preset", "PRESETS", "get_preset", "content_hash"]
+
+
+@dataclass(frozen=True)
+class FamilySampling:
+    """Target sampling of one family (paper Table ``tab:target-sampling``).
+
+    ``targets``: number of training targets; ``cap``: configurations kept per target after
+    near-duplicate removal (None = every branch, SE(3)); ``queries``: full-pose IK queries
+    drawn per target and round for the random-query families, repeated (up to
+    ``DataPreset.max_rounds``) for the targets whose cap is not yet reached; the grid
+    families (Orientation: the grid ball; Line+Orientation: the 30×30 grid) and SE(3)
+    make one fixed set of queries and ignore it.
+    """
+
+    targets: int
+    cap: int | None
+    queries: int
+
+
+@dataclass(frozen=True)
+class DataPreset:
+    """Everything that determines a dataset (apart from robot, split and seed)."""
+
+    families: tuple[tuple[str, FamilySampling], ...]
+    eval_targets: int = 30  # held-out targets per family (ID uses the first 15, interpolation all 30)
+    id_targets: int = 15
+    id_samples_per_target: int = 5
+    dedup_tol: float = 0.05  # rad, ℓ2 in raw joint angles (Appendix "IK solver and solution recovery")
+    ball_radius: float = 0.20  # m, Orientation: the position grid ball about the seed
+    ball_points_per_axis: int = 9  # cubic grid inside the ball (∩ shell)
+    line_orientation_grid: tuple[int, int] = (30, 30)  # (p_x values, rotations about e_z)
+    eval_rounds: int = 2  # eval split (no cap): rounds of queries that make each held-out target's set
+    max_rounds: int = 8  # random-query families: rounds of ``queries`` per unfinished target until the cap binds
+    chunk_queries: int = 4096  # IK queries per batched call (bounds memory; does not change results)
+
+    def sampling(self, family: str) -> FamilySampling:
+        """The :class:`FamilySampling` of ``family``."""
+        return dict(self.families)[family]
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named preset: its data part (the model and training parts join as they land)."""
+
+    name: str
+    data: DataPreset
+    seed: int = 0
+    notes: str = field(default="", compare=False)
+
+
+def content_hash(obj) -> str:
+    """Stable 16-hex-digit sha256 of a dataclass (or any JSON-able object)."""
+    payload = asdict(obj) if hasattr(obj, "__dataclass_fields__") else obj
+    text = json.dumps(payload, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _families(**rows: tuple[int, int | None, int]) -> tuple[tuple[str, FamilySampling], ...]:
+    names = {"plane": "plane", "line": "line", "position": "position", "orientation": "orientation",
+             "plane_orientation": "plane+orientation", "line_orientation": "line+orientation", "se3": "se3"}
+    return tuple((names[k], FamilySampling(*v)) for k, v in rows.items())
+
+
+# Paper Table tab:target-sampling: (targets, cap per target, IK queries per target and round).
+# The query counts are ours (the paper does not state them); rounds repeat until the cap
+# binds. Orientation's queries are the ball's grid points, Line+Orientation's the 30 × 30 grid.
+PAPER_DATA = DataPreset(families=_families(
+    plane=(400, 600, 40),
+    line=(600, 400, 30),
+    position=(3000, 200, 12),
+    orientation=(800, 600, 0),
+    plane_orientation=(1000, 300, 40),
+    line_orientation=(800, 500, 0),
+    se3=(8000, None, 1),
+))
+
+SMOKE_DATA = DataPreset(
+    families=_families(
+        plane=(4, 40, 30),
+        line=(4, 40, 30),
+        position=(6, 30, 20),
+        orientation=(4, 40, 0),
+        plane_orientation=(4, 30, 30),
+        line_orientation=(4, 40, 0),
+        se3=(20, None, 1),
+    ),
+    eval_targets=4, id_targets=2, id_samples_per_target=3,
+    ball_points_per_axis=5, line_orientation_grid=(8, 8),
+)
+
+PRESETS: dict[str, Preset] = {
+    "smoke": Preset("smoke", SMOKE_DATA, notes="tests only: the whole pipeline in seconds; numbers meaningless"),
+    "cpu": Preset("cpu", PAPER_DATA, notes="default; data at the paper's counts (generation is fast enough)"),
+    "paper": Preset("paper", PAPER_DATA, notes="the paper's exact sizes, for a GPU"),
+}
+
+
+def get_preset(name) -> Preset:
+    """The preset called ``name`` ('smoke', 'cpu' or 'paper'), or ``name`` itself if a Preset."""
+    if isinstance(name, Preset):
+        return name
+    return PRESETS[check_choice(name, list(PRESETS), "preset")]
