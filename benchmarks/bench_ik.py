@@ -1,11 +1,15 @@
-"""IK throughput: in-limit solutions per second on one core, against the bare EAIK calls.
+"""IK throughput: in-limit solutions per second on one core, against the bare solver.
 
 For each robot, 10,000 reachable poses (FK of random in-limit configurations) are solved
-twice in the same process on one thread: once with the bare EAIK batched call(s) that
-ikgeo makes (UR5: one call per pose; Panda: one call per pose and q7 grid value), and
-once through ``robot.ik_batch`` (the same calls plus extraction, least-squares drop,
-wrapping and joint-limit filtering). Reported: in-limit solutions/s/core, bare calls/s,
-and the slowdown ratio ikgeo/bare. Best of ``--repeat`` runs.
+in one process on one thread, best of ``--repeat`` runs:
+
+* ikgeo — ``robot.ik_batch``: every in-limit solution (Panda: over the 50-value q7 sweep);
+* bare — ``robot.solver._candidates``: the underlying solver's raw branches as arrays,
+  before wrapping, limit filtering and sorting (UR5: EAIK's batched call and the copy of
+  its results into arrays; Panda: the vectorised closed form of ``ikgeo.ik_panda`` over
+  every (pose, q7) pair);
+* EAIK call only — the batched C++ call alone (UR5: one per pose; Panda: the chain with
+  q7 locked at each of the 50 values), the external reference.
 
     python benchmarks/bench_ik.py [--poses 10000] [--repeat 3] [--json benchmarks/results/ik.json]
 """
@@ -31,29 +35,36 @@ def bench(robot, poses: int, repeat: int, seed: int = 0) -> dict:
     T[:, :3, :3], T[:, :3, 3], T[:, 3, 3] = R, p, 1.0
     Tl = list(T)
     solver = robot.solver
-    bare_solvers = [solver._base] if solver.q7_grid is None else [solver._locked(float(v)) for v in solver.q7_grid]
+    if solver.q7_grid is None:
+        eaik = [solver._eaik]
+    else:
+        from ikgeo.ik import eaik_solver
 
-    def run_bare():
-        for s in bare_solvers:
-            s.calculate_IK_batched(Tl, 1)
+        eaik = [eaik_solver(robot, (robot.spec.redundant_joint, float(v))) for v in solver.q7_grid]
 
-    bare, full = [], []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        run_bare()
-        bare.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        Q, _ = robot.ik_batch(p, R, threads=1)
-        full.append(time.perf_counter() - t0)
-    calls = poses * len(bare_solvers)
+    def best(fn):
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            out = fn()
+            times.append(time.perf_counter() - t0)
+        return min(times), out
+
+    t_eaik, _ = best(lambda: [s.calculate_IK_batched(Tl, 1) for s in eaik])
+    t_bare, _ = best(lambda: solver._candidates(p, R, None, 1))
+    t_full, (Q, _) = best(lambda: robot.ik_batch(p, R, threads=1))
+    calls = poses * len(eaik)
     return {
         "poses": poses,
         "solver_calls": calls,
         "in_limit_solutions": int(len(Q)),
         "solutions_per_pose": len(Q) / poses,
-        "ikgeo_solutions_per_s_per_core": len(Q) / min(full),
-        "bare_calls_per_s_per_core": calls / min(bare),
-        "slowdown_vs_bare": min(full) / min(bare),
+        "ikgeo_solutions_per_s_per_core": len(Q) / t_full,
+        "bare_seconds": t_bare,
+        "ikgeo_seconds": t_full,
+        "slowdown_vs_bare": t_full / t_bare,
+        "eaik_call_only_calls_per_s_per_core": calls / t_eaik,
+        "eaik_call_only_seconds": t_eaik,
     }
 
 
@@ -69,8 +80,8 @@ def main() -> None:
         r = bench(ikgeo.load_robot(name), args.poses, args.repeat)
         out["robots"][name] = r
         print(f"{name:6s} {r['ikgeo_solutions_per_s_per_core']:>10,.0f} in-limit solutions/s/core "
-              f"({r['solutions_per_pose']:.2f} per pose); bare EAIK {r['bare_calls_per_s_per_core']:>10,.0f} calls/s; "
-              f"ikgeo / bare time = {r['slowdown_vs_bare']:.2f}")
+              f"({r['solutions_per_pose']:.2f} per pose); ikgeo / bare time = {r['slowdown_vs_bare']:.2f}; "
+              f"EAIK call alone {r['eaik_call_only_seconds']:.3f} s vs ikgeo {r['ikgeo_seconds']:.3f} s")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(out, indent=2) + "\n")

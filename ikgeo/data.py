@@ -49,7 +49,7 @@ from ikgeo.robots import load_robot
 __all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy"]
 
 SPLITS = ("train", "eval")
-DATA_VERSION = 1  # bump when the generating code changes what it produces
+DATA_VERSION = 2  # bump when the generating code changes what it produces
 _REPO = Path(__file__).resolve().parent.parent
 
 
@@ -256,39 +256,44 @@ def _solve(robot, qp, qR, owner, chunk: int):
 
 
 def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
-    """Targets of one family and their kept configurations (sorted by target)."""
+    """Targets of one family and their kept configurations (sorted by target).
+
+    Targets are processed in chunks of ``data.chunk_targets`` (memory stays bounded);
+    within a chunk, random-query families run rounds of queries until every target's
+    cap binds (at most ``max_rounds``; ``eval_rounds`` for the uncapped eval split).
+    """
     sampling = data.sampling(family)
     count = sampling.targets if split == "train" else data.eval_targets
     cap = sampling.cap if split == "train" else None
     tp, tR, point = _sample_targets(robot, family, rng, count, split)
     rounds = (data.max_rounds if split == "train" else data.eval_rounds) if family in RANDOM_QUERY_FAMILIES else 1
-    Q = np.zeros((0, robot.n))
-    tgt = np.zeros(0, np.int64)
-    active = np.arange(count)
+    out_q, out_t = [], []
     bar = tqdm(total=count, desc=f"{robot.name} {split} {family}", unit="target", disable=not progress, leave=False)
-    for _ in range(rounds):
-        qp, qR, owner = _sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
-        Qn, tn = _solve(robot, qp, qR, owner, data.chunk_queries)
-        # kept rows first within each target, so greedy removal never drops what it kept before
-        Q, tgt = np.concatenate([Q, Qn]), np.concatenate([tgt, tn])
-        order = np.argsort(tgt, kind="stable")
-        Q, tgt = Q[order], tgt[order]
-        if family != "se3":
-            keep = dedup_greedy(Q, tgt, data.dedup_tol)
+    for start in range(0, count, data.chunk_targets):
+        active = np.arange(start, min(start + data.chunk_targets, count))
+        Q, tgt = np.zeros((0, robot.n)), np.zeros(0, np.int64)
+        for _ in range(rounds):
+            qp, qR, owner = _sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
+            Qn, tn = _solve(robot, qp, qR, owner, data.chunk_queries)
+            # kept rows stay first within each target, so greedy removal never drops what it kept before
+            Q, tgt = np.concatenate([Q, Qn]), np.concatenate([tgt, tn])
+            order = np.argsort(tgt, kind="stable")
+            Q, tgt = Q[order], tgt[order]
+            if family != "se3":
+                keep = dedup_greedy(Q, tgt, data.dedup_tol)
+                Q, tgt = Q[keep], tgt[keep]
+            keep = _cap(tgt, cap)
             Q, tgt = Q[keep], tgt[keep]
-        keep = _cap(tgt, cap)
-        Q, tgt = Q[keep], tgt[keep]
-        if cap is None:
-            bar.update(len(active) if _ == rounds - 1 else 0)
-            continue
-        done = np.bincount(tgt, minlength=count) >= cap
-        bar.update(int(done[active].sum()))
-        active = active[~done[active]]
-        if len(active) == 0:
-            break
-    bar.update(bar.total - bar.n)
+            if cap is not None:
+                done = np.bincount(tgt, minlength=count)[active] >= cap
+                active = active[~done]
+                if len(active) == 0:
+                    break
+        out_q.append(Q)
+        out_t.append(tgt)
+        bar.update(min(data.chunk_targets, count - start))
     bar.close()
-    return tp, tR, Q, tgt
+    return tp, tR, np.concatenate(out_q), np.concatenate(out_t)
 
 
 def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:

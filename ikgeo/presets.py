@@ -46,6 +46,7 @@ class DataPreset:
     line_orientation_grid: tuple[int, int] = (30, 30)  # (p_x values, rotations about e_z)
     eval_rounds: int = 2  # eval split (no cap): rounds of queries that make each held-out target's set
     max_rounds: int = 8  # random-query families: rounds of ``queries`` per unfinished target until the cap binds
+    chunk_targets: int = 64  # targets processed together (bounds memory; part of the random stream's order)
     chunk_queries: int = 4096  # IK queries per batched call (bounds memory; does not change results)
 
     def sampling(self, family: str) -> FamilySampling:

@@ -107,6 +107,32 @@ def test_panda_matches_frankik_at_fixed_q7(rng):
     assert wrong <= 0.02 * N_POSES
 
 
+def test_panda_matches_eaik_at_fixed_q7(rng):
+    """EAIK on the 6R chain left when q7 is locked gives the same sets as our closed form."""
+    from ikgeo.ik import eaik_raw, eaik_solver
+
+    panda = ikgeo.load_robot("panda")
+    q, p, R = _poses(panda, rng, 300)
+    for q7 in (-2.5, 0.3, 2.8):
+        Q, idx = panda.ik_batch(p, R, q7=q7)
+        Qe, ls, ie = eaik_raw(eaik_solver(panda, (6, q7)), [_homogeneous(p[i], R[i]) for i in range(len(p))], 1)
+        Qe, ie = panda.wrap(Qe[~ls]), ie[~ls]
+        ok = panda.within_limits(Qe)
+        Qe, ie = Qe[ok], ie[ok]
+        for i in range(len(p)):
+            a, b = Q[idx == i], Qe[ie == i]
+            assert len(a) == len(b), f"q7={q7}, pose {i}: {len(a)} vs {len(b)}"
+            if len(a):
+                d = np.abs(wrap_diff(a[:, None], b[None])).max(axis=2)
+                assert d.min(axis=1).max() < 1e-6 and d.min(axis=0).max() < 1e-6
+
+
+def test_panda_dh_table_matches_urdf():
+    from ikgeo import ik_panda
+
+    ik_panda.check_against(ikgeo.load_robot("panda"))  # raises on a mismatch
+
+
 def test_unreachable_pose_gives_empty(robot):
     Q = robot.ik(np.array([5.0, 0.0, 0.0]), np.eye(3))
     assert Q.shape == (0, robot.n)
