@@ -75,6 +75,65 @@ def _data(args) -> int:
     return 0
 
 
+def _train(args) -> int:
+    """Train the denoiser of one robot (resumable)."""
+    import torch
+
+    from ikgeo.diffusion.train import train
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    run = train(args.robot, args.preset, resume=args.resume, device=args.device, steps=args.steps,
+                progress=not args.quiet, bf16=args.bf16)
+    print(f"checkpoint: {run / 'ema.pt'}")
+    return 0
+
+
+def _samples(args) -> int:
+    """Sample-error table of a trained model beside the paper's jointly-trained column."""
+    import json
+
+    from ikgeo.constraints import FAMILY_NAMES
+    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion.evaluate import sample_errors
+    from ikgeo.presets import get_preset
+    from ikgeo.reference import paper_reference
+    from ikgeo.robots import load_robot
+
+    robots = ["ur5", "panda"] if args.robot == "all" else [args.robot]
+    preset = get_preset(args.preset)
+    for name in robots:
+        tm = load_model(name, preset)
+        res = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, load_robot(name), preset,
+                            samples_per_target=args.samples, progress=not args.quiet, seed=args.seed)
+        ref = paper_reference()["size_sweep_compare"][name]
+        report = {"robot": name, "preset": preset.name, "checkpoint_step": tm.step,
+                  "samples_per_target": args.samples, "families": {}}
+        print(f"\n{name} @ {preset.name} (step {tm.step}): median constraint error of DDIM samples on held-out targets")
+        print(f"{'family':<20} {'pos mm':>8} {'paper':>7} {'orn deg':>8} {'paper':>7}")
+        fmt = lambda v: f"{v:.1f}" if v is not None else "–"  # noqa: E731
+        for fam in FAMILY_NAMES:
+            r, p = res[fam], ref[fam]["joint"]
+            report["families"][fam] = {"pos_mm": r["pos_mm"], "orn_deg": r["orn_deg"], "samples": r["samples"],
+                                       "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"]}
+            print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(p['pos_mm']):>7} {fmt(r['orn_deg']):>8} {fmt(p['orn_deg']):>7}")
+        out = REPO / "results" / preset.name / name / "samples.json"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(report, indent=2) + "\n")
+        print(f"written {out.relative_to(REPO)}")
+    return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
 def _book(args) -> int:
     """Build the Jupyter Book into _build/html (warnings fail the build)."""
     cmd = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(REPO), "-W", "--keep-going"]
@@ -108,6 +167,36 @@ def build_parser() -> argparse.ArgumentParser:
     dat.add_argument("--seed", type=int, default=None, help="random seed (default: the preset's)")
     dat.add_argument("--quiet", action="store_true", help="no progress bars")
     dat.set_defaults(func=_data)
+    tr = sub.add_parser(
+        "train", help="train the diffusion model of one robot (resumable)",
+        description="Train the conditional denoiser on the robot's training set (all seven families, stratified). "
+                    "Writes models/<robot>-<preset>/: ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt "
+                    "(full state, every checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and "
+                    "meta.json. Override the directory root with $IKGEO_MODELS.")
+    tr.add_argument("--robot", choices=["ur5", "panda"], required=True, help="which robot")
+    tr.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
+                    help="smoke: seconds, for tests; cpu: the default, sized for a 2-core CPU; paper: the paper's "
+                         "25.6M-parameter model and 500k steps (a GPU)")
+    tr.add_argument("--resume", action="store_true", help="continue from resume.pt (same weights as an "
+                    "uninterrupted run on the same machine)")
+    tr.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
+    tr.add_argument("--steps", type=_positive_int, default=None, help="total steps (default: the preset's)")
+    tr.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads (default: torch's)")
+    tr.add_argument("--bf16", action="store_true", help="bf16 autocast (GPU only)")
+    tr.add_argument("--quiet", action="store_true", help="no progress bar")
+    tr.set_defaults(func=_train)
+    sm = sub.add_parser(
+        "samples", help="median constraint errors of DDIM samples on held-out targets",
+        description="Draw DDIM samples from the trained model for every held-out target of the eval split, decode "
+                    "them with atan2 and report per family the median position (mm) and orientation (deg) error, "
+                    "beside the paper's jointly-trained model (Table tab:size-sweep-compare). Writes "
+                    "results/<preset>/<robot>/samples.json (keys per family: pos_mm, orn_deg).")
+    sm.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="which robot (default: all)")
+    sm.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which trained model")
+    sm.add_argument("--samples", type=_positive_int, default=10, help="samples per held-out target (default 10)")
+    sm.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    sm.add_argument("--quiet", action="store_true", help="no progress bars")
+    sm.set_defaults(func=_samples)
     book = sub.add_parser("book", help="build the Jupyter Book into _build/html",
                           description="Build the book with `jupyter-book build . -W` (a warning fails the build).")
     book.set_defaults(func=_book)

@@ -22,7 +22,9 @@ se3                f(q_seed)                                   the target itself
 Seeds q_seed are uniform in-limit configurations whose flange lies in the shell. Pooled
 solutions of a target are filtered to the joint limits (by the IK), thinned greedily in
 query order — a configuration is kept only if its ℓ2 distance in raw joint angles to every
-configuration already kept exceeds 0.05 rad — and capped. SE(3) keeps every branch. The
+configuration already kept exceeds 0.05 rad — and capped. SE(3) keeps every branch. A
+target that no query reaches is replaced by a fresh draw, so each family has the table's
+number of targets. The
 ``eval`` split draws new targets from another random stream (plane heights uniformly at
 random rather than on the training grid) and keeps each target's complete, uncapped
 solution set.
@@ -49,7 +51,7 @@ from ikgeo.robots import load_robot
 __all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy"]
 
 SPLITS = ("train", "eval")
-DATA_VERSION = 2  # bump when the generating code changes what it produces
+DATA_VERSION = 3  # bump when the generating code changes what it produces
 _REPO = Path(__file__).resolve().parent.parent
 
 
@@ -143,13 +145,16 @@ def _line_x(rng, y: np.ndarray, count: int, workspace) -> np.ndarray:
 RANDOM_QUERY_FAMILIES = ("plane", "line", "position", "plane+orientation")  # queried in rounds until the cap binds
 
 
-def _sample_targets(robot, family: str, rng, count: int, split: str):
-    """Targets of ``family``: p* (T,3), R* (T,3,3) and the seed / sampled point (T,3) queries start from."""
+def _sample_targets(robot, family: str, rng, count: int, heights: np.ndarray | None = None):
+    """Targets of ``family``: p* (T,3), R* (T,3,3) and the seed / sampled point (T,3) queries start from.
+
+    Plane heights are ``heights`` (T,) when given (the training grid), else uniform.
+    """
     ws = robot.spec.workspace
     z_min, z_max = ws[2:]
     eye = np.broadcast_to(np.eye(3), (count, 3, 3)).copy()
     if family == "plane":
-        z = np.linspace(z_min, z_max, count) if split == "train" else rng.uniform(z_min, z_max, count)
+        z = heights if heights is not None else rng.uniform(z_min, z_max, count)
         point = np.stack([np.zeros(count), np.zeros(count), z], axis=1)
         return point, eye, point
     if family == "line":
@@ -258,19 +263,28 @@ def _solve(robot, qp, qR, owner, chunk: int):
 def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
     """Targets of one family and their kept configurations (sorted by target).
 
-    Targets are processed in chunks of ``data.chunk_targets`` (memory stays bounded);
-    within a chunk, random-query families run rounds of queries until every target's
-    cap binds (at most ``max_rounds``; ``eval_rounds`` for the uncapped eval split).
+    Candidate targets are drawn and solved in chunks of ``data.chunk_targets`` (memory
+    stays bounded) until ``count`` targets have at least one in-limit solution: a target
+    that no query reaches (e.g. a position at the shell's far edge, beyond the arm's
+    reach) is replaced by a fresh draw, so the family has the table's number of targets.
+    Training plane heights come from the uniform grid (replacements uniformly at random).
+    Within a chunk, random-query families run rounds of queries until every target's cap
+    binds (at most ``max_rounds``; ``eval_rounds`` for the uncapped eval split).
     """
     sampling = data.sampling(family)
     count = sampling.targets if split == "train" else data.eval_targets
     cap = sampling.cap if split == "train" else None
-    tp, tR, point = _sample_targets(robot, family, rng, count, split)
     rounds = (data.max_rounds if split == "train" else data.eval_rounds) if family in RANDOM_QUERY_FAMILIES else 1
-    out_q, out_t = [], []
+    grid = np.linspace(*robot.spec.workspace[2:], count) if (family == "plane" and split == "train") else None
+    tps, tRs, out_q, out_t = [], [], [], []
+    have = drawn = 0
     bar = tqdm(total=count, desc=f"{robot.name} {split} {family}", unit="target", disable=not progress, leave=False)
-    for start in range(0, count, data.chunk_targets):
-        active = np.arange(start, min(start + data.chunk_targets, count))
+    while have < count and drawn < data.max_target_draws * count:
+        m = min(data.chunk_targets, count - have)
+        heights = grid[drawn:drawn + m] if grid is not None and drawn + m <= count else None
+        tp, tR, point = _sample_targets(robot, family, rng, m, heights)
+        drawn += m
+        active = np.arange(m)
         Q, tgt = np.zeros((0, robot.n)), np.zeros(0, np.int64)
         for _ in range(rounds):
             qp, qR, owner = _sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
@@ -285,15 +299,21 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
             keep = _cap(tgt, cap)
             Q, tgt = Q[keep], tgt[keep]
             if cap is not None:
-                done = np.bincount(tgt, minlength=count)[active] >= cap
+                done = np.bincount(tgt, minlength=m)[active] >= cap
                 active = active[~done]
                 if len(active) == 0:
                     break
+        solved = np.unique(tgt)  # targets with at least one solution, renumbered after those kept so far
+        remap = np.full(m, -1)
+        remap[solved] = np.arange(len(solved)) + have
+        tps.append(tp[solved])
+        tRs.append(tR[solved])
         out_q.append(Q)
-        out_t.append(tgt)
-        bar.update(min(data.chunk_targets, count - start))
+        out_t.append(remap[tgt])
+        have += len(solved)
+        bar.update(len(solved))
     bar.close()
-    return tp, tR, np.concatenate(out_q), np.concatenate(out_t)
+    return np.concatenate(tps), np.concatenate(tRs), np.concatenate(out_q), np.concatenate(out_t)
 
 
 def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
@@ -304,20 +324,16 @@ def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
     for fi, family in enumerate(FAMILY_NAMES):
         rng = np.random.default_rng([seed, robot_index, SPLITS.index(split), fi])
         tp, tR, Q, tgt = _family_rows(robot, family, data, rng, split, progress)
-        # drop targets without any solution (unreachable full poses), renumber the rest
-        used = np.unique(tgt)
-        remap = np.full(len(tp), -1)
-        remap[used] = np.arange(len(used))
-        tcond = encode_conditions(robot, family, tp[used], tR[used])
+        tcond = encode_conditions(robot, family, tp, tR)
         parts["q"].append(Q)
         parts["family"].append(np.full(len(Q), fi, np.int8))
-        parts["target"].append((remap[tgt] + offset).astype(np.int32))
-        parts["condition"].append(tcond[remap[tgt]].astype(np.float32))
-        parts["target_family"].append(np.full(len(used), fi, np.int8))
-        parts["target_p"].append(tp[used])
-        parts["target_R"].append(tR[used])
+        parts["target"].append((tgt + offset).astype(np.int32))
+        parts["condition"].append(tcond[tgt].astype(np.float32))
+        parts["target_family"].append(np.full(len(tp), fi, np.int8))
+        parts["target_p"].append(tp)
+        parts["target_R"].append(tR)
         parts["target_condition"].append(tcond.astype(np.float32))
-        offset += len(used)
+        offset += len(tp)
     return Dataset(robot=robot.name, split=split, **{k: np.concatenate(v) for k, v in parts.items()})
 
 
@@ -395,7 +411,7 @@ def build(robot, preset="cpu", split: str = "train", seed: int | None = None, *,
     seed = int(seed)
     key = dataset_key(robot.name, preset, split, seed)
     root = cache_dir() / "datasets"
-    stem = f"{robot.name}-{split}-{preset.name}-{key}"
+    stem = f"{robot.name}-{split}-{key}"  # presets with the same data part share the file
     npz, manifest = root / f"{stem}.npz", root / f"{stem}.json"
     if use_cache and npz.exists() and manifest.exists():
         with np.load(npz) as f:
@@ -419,6 +435,6 @@ def manifest_of(robot: str, preset, split: str, seed: int | None = None) -> dict
     preset = get_preset(preset)
     seed = preset.seed if seed is None else seed
     key = dataset_key(robot, preset, split, seed)
-    path = cache_dir() / "datasets" / f"{robot}-{split}-{preset.name}-{key}.json"
+    path = cache_dir() / "datasets" / f"{robot}-{split}-{key}.json"
     return json.loads(path.read_text())
 

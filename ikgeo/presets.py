@@ -11,6 +11,9 @@ import json
 from dataclasses import asdict, dataclass, field
 
 from ikgeo._checks import check_choice
+from ikgeo.diffusion.model import ModelConfig
+from ikgeo.diffusion.schedule import Schedule
+from ikgeo.diffusion.train import TrainConfig
 
 __all__ = ["FamilySampling", "DataPreset", "Preset", "PRESETS", "get_preset", "content_hash"]
 
@@ -46,6 +49,7 @@ class DataPreset:
     line_orientation_grid: tuple[int, int] = (30, 30)  # (p_x values, rotations about e_z)
     eval_rounds: int = 2  # eval split (no cap): rounds of queries that make each held-out target's set
     max_rounds: int = 8  # random-query families: rounds of ``queries`` per unfinished target until the cap binds
+    max_target_draws: int = 3  # candidate targets drawn per required target before giving up (unreachable ones)
     chunk_targets: int = 64  # targets processed together (bounds memory; part of the random stream's order)
     chunk_queries: int = 4096  # IK queries per batched call (bounds memory; does not change results)
 
@@ -56,11 +60,15 @@ class DataPreset:
 
 @dataclass(frozen=True)
 class Preset:
-    """A named preset: its data part (the model and training parts join as they land)."""
+    """A named preset: data, diffusion schedule, network sizes and training settings."""
 
     name: str
     data: DataPreset
+    model: ModelConfig = ModelConfig()
+    train: TrainConfig = TrainConfig()
+    diffusion: Schedule = Schedule()
     seed: int = 0
+    eval_samples_per_target: int = 10  # DDIM samples per held-out target for sample-error tables
     notes: str = field(default="", compare=False)
 
 
@@ -104,10 +112,22 @@ SMOKE_DATA = DataPreset(
     ball_points_per_axis=5, line_orientation_grid=(8, 8),
 )
 
+SMOKE_MODEL = ModelConfig(width=32, depth=2, expansion=2, emb=32)
+SMOKE_TRAIN = TrainConfig(steps=40, batch=64, lr=1e-3, ema_warmup=10, checkpoint_every=20, log_every=10)
+
+# cpu: chosen by measurement on the 2-core development machine (see models/README.md)
+CPU_MODEL = ModelConfig(width=256, depth=4, expansion=2, emb=256)
+CPU_TRAIN = TrainConfig(steps=60_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,
+                        checkpoint_every=2_000, log_every=100, eval_every=10_000)
+
 PRESETS: dict[str, Preset] = {
-    "smoke": Preset("smoke", SMOKE_DATA, notes="tests only: the whole pipeline in seconds; numbers meaningless"),
-    "cpu": Preset("cpu", PAPER_DATA, notes="default; data at the paper's counts (generation is fast enough)"),
-    "paper": Preset("paper", PAPER_DATA, notes="the paper's exact sizes, for a GPU"),
+    "smoke": Preset("smoke", SMOKE_DATA, SMOKE_MODEL, SMOKE_TRAIN, eval_samples_per_target=2,
+                    notes="tests only: the whole pipeline in seconds; numbers meaningless"),
+    "cpu": Preset("cpu", PAPER_DATA, CPU_MODEL, CPU_TRAIN,
+                  notes="default; the paper's data counts, a smaller network trained for fewer steps at a higher "
+                        "learning rate (CPU)"),
+    "paper": Preset("paper", PAPER_DATA, ModelConfig(), TrainConfig(),
+                    notes="the paper's exact sizes and hyperparameters, for a GPU"),
 }
 
 

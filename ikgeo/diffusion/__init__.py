@@ -1,0 +1,57 @@
+"""Conditional diffusion over φ(q): schedule, ResMLP-FiLM denoiser, training, DDIM."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from ikgeo.diffusion.ddim import decode_from, invert, sample
+from ikgeo.diffusion.encoding import Normalizer, phi
+from ikgeo.diffusion.model import Denoiser, ModelConfig, build_denoiser
+from ikgeo.diffusion.schedule import Schedule
+
+__all__ = ["TrainedModel", "load_model", "build_denoiser", "Denoiser", "ModelConfig", "Normalizer", "Schedule",
+           "phi", "sample", "invert", "decode_from"]
+
+
+@dataclass
+class TrainedModel:
+    """A trained denoiser (EMA weights, eval mode) with its normaliser and schedule."""
+
+    robot: str
+    preset: str
+    denoiser: Denoiser
+    normalizer: Normalizer
+    schedule: Schedule
+    path: Path
+    step: int
+
+    @torch.no_grad()
+    def sample_q(self, conditions: np.ndarray, seed: int = 0) -> np.ndarray:
+        """Joint-space DDIM samples (B,n) rad for conditions (B,15)."""
+        c = torch.as_tensor(conditions, dtype=torch.float32)
+        x0 = sample(self.denoiser, self.schedule, c, generator=torch.Generator().manual_seed(seed))
+        return self.normalizer.decode(x0).numpy().astype(np.float64)
+
+
+def load_model(robot: str, preset="cpu", device: str = "cpu", path: Path | None = None) -> TrainedModel:
+    """Load the EMA checkpoint of ``robot`` at ``preset`` (``models/<robot>-<preset>/ema.pt``)."""
+    from ikgeo.diffusion.train import model_dir
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot).name if isinstance(robot, str) else robot.name
+    preset = get_preset(preset)
+    file = Path(path) if path else model_dir(robot, preset.name) / "ema.pt"
+    if not file.exists():
+        raise FileNotFoundError(f"no checkpoint at {file}; train it with: "
+                                f"python -m ikgeo train --robot {robot} --preset {preset.name}")
+    st = torch.load(file, map_location=device, weights_only=False)
+    net = Denoiser(st["dim"], 15, ModelConfig(**st["model_config"])).to(device)
+    net.load_state_dict(st["state_dict"])
+    net.eval().requires_grad_(False)
+    return TrainedModel(robot, preset.name, net, Normalizer.from_state(st["normalizer"]),
+                        Schedule(**st["diffusion"]), file, st["step"])

@@ -1,0 +1,52 @@
+"""Sample quality: constraint errors of DDIM samples on held-out targets, per family."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from ikgeo.constraints import FAMILY_NAMES, Constraint
+from ikgeo.diffusion.ddim import sample
+
+__all__ = ["sample_errors", "sample_targets"]
+
+
+@torch.no_grad()
+def sample_targets(denoiser, normalizer, schedule, conditions: np.ndarray, samples_per_target: int, seed: int,
+                   device="cpu", chunk: int = 4096) -> np.ndarray:
+    """Joint-space DDIM samples (T,S,n) rad for target conditions (T,15), S per target."""
+    c = torch.as_tensor(np.repeat(conditions, samples_per_target, axis=0), dtype=torch.float32, device=device)
+    gen = torch.Generator(device="cpu").manual_seed(seed)
+    out = []
+    for s in range(0, len(c), chunk):
+        x0 = sample(denoiser, schedule, c[s:s + chunk], generator=None if device != "cpu" else gen)
+        out.append(normalizer.decode(x0).cpu().numpy().astype(np.float64))
+    q = np.concatenate(out)
+    return q.reshape(len(conditions), samples_per_target, -1)
+
+
+def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_target: int = 10, device="cpu",
+                  progress: bool = False, seed: int = 0) -> dict:
+    """Per family: median position error (mm) and orientation error (deg) of DDIM samples.
+
+    Targets: every held-out target of the ``eval`` split; ``None`` where the family does not
+    constrain that quantity. Also returns the sample count per family.
+    """
+    from ikgeo import data
+
+    ev = data.build(robot, preset, "eval", progress=progress)
+    denoiser.eval()
+    q = sample_targets(denoiser, normalizer, schedule, ev.target_condition, samples_per_target, seed, device)
+    out = {}
+    for fi, fam in enumerate(FAMILY_NAMES):
+        pos, orn = [], []
+        for t in np.flatnonzero(ev.target_family == fi):
+            c = Constraint(fam, ev.target_p[t], ev.target_R[t])
+            p_err, o_err = c.errors(robot, robot.wrap(q[t]))
+            pos.append(p_err)
+            orn.append(o_err)
+        pos, orn = np.concatenate(pos), np.concatenate(orn)
+        out[fam] = {"pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
+                    "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
+                    "samples": int(len(pos))}
+    return out

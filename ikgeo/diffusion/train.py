@@ -1,0 +1,286 @@
+"""Training: ε-objective, AdamW, EMA, stratified family sampler, CFG dropout, checkpoints.
+
+Paper, Appendix "Network and training details" and Table ``tab:training-hparams``.
+Batches are drawn by indexing tensors already in memory: each batch takes
+``batch // 7`` rows of every family (the remainder spread over families in turn), rows
+uniform within a family, so every family weighs the same in the gradient. All randomness
+comes from one ``torch.Generator`` whose state is checkpointed, so a run killed and
+resumed ends with the same weights as one that was not (on the same machine and threads).
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+import os
+import platform
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from ikgeo.constraints import FAMILY_NAMES
+from ikgeo.diffusion.encoding import Normalizer
+from ikgeo.diffusion.model import Denoiser
+from ikgeo.diffusion.schedule import Schedule
+
+__all__ = ["TrainConfig", "train", "model_dir", "resolve_device", "StratifiedSampler"]
+
+_REPO = Path(__file__).resolve().parents[2]
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimisation settings (paper values by default)."""
+
+    steps: int = 500_000
+    batch: int = 512
+    lr: float = 2e-4
+    lr_schedule: str = "constant"  # or "cosine": linear warm-up then cosine decay to lr_final_frac · lr
+    lr_warmup: int = 0
+    lr_final_frac: float = 1.0
+    weight_decay: float = 1e-5
+    grad_clip: float = 1.0
+    cond_dropout: float = 0.10
+    ema_decay: float = 0.9995
+    ema_warmup: int = 1_000
+    checkpoint_every: int = 5_000
+    log_every: int = 100
+    eval_every: int = 0  # steps between sample-error evaluations on held-out targets (0 = never)
+
+    def lr_at(self, step: int) -> float:
+        """Learning rate at optimisation step ``step`` (0-based)."""
+        if self.lr_schedule == "constant":
+            return self.lr
+        if step < self.lr_warmup:
+            return self.lr * (step + 1) / self.lr_warmup
+        frac = (step - self.lr_warmup) / max(1, self.steps - self.lr_warmup)
+        return self.lr * (self.lr_final_frac + (1 - self.lr_final_frac) * 0.5 * (1 + math.cos(math.pi * min(frac, 1.0))))
+
+
+def model_dir(robot: str, preset_name: str) -> Path:
+    """Where a run's files live: ``$IKGEO_MODELS`` or ``models/`` in the repo, then ``<robot>-<preset>``."""
+    return Path(os.environ.get("IKGEO_MODELS", _REPO / "models")) / f"{robot}-{preset_name}"
+
+
+def resolve_device(device: str) -> torch.device:
+    """'auto' → CUDA when present, else CPU; otherwise the named device (checked)."""
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"device {device!r} requested but CUDA is not available; valid: auto, cpu")
+    try:
+        return torch.device(device)
+    except RuntimeError:
+        raise ValueError(f"device must be 'auto', 'cpu' or 'cuda[:i]', got {device!r}") from None
+
+
+class StratifiedSampler:
+    """Batch indices balanced over the seven families, drawn from a torch.Generator."""
+
+    def __init__(self, family: np.ndarray, batch: int, generator: torch.Generator):
+        self.groups = [torch.as_tensor(np.flatnonzero(family == f)) for f in range(len(FAMILY_NAMES))]
+        self.groups = [g for g in self.groups if len(g)]
+        self.batch, self.generator, self.calls = batch, generator, 0
+        if not self.groups:
+            raise ValueError("the training set is empty")
+
+    def __call__(self) -> torch.Tensor:
+        k = len(self.groups)
+        per = [self.batch // k + (1 if (i - self.calls) % k < self.batch % k else 0) for i in range(k)]
+        self.calls += 1
+        return torch.cat([g[torch.randint(len(g), (m,), generator=self.generator)] for g, m in zip(self.groups, per)])
+
+
+def _atomic_torch_save(obj, path: Path) -> None:
+    tmp = path.with_name("." + path.name + ".tmp")
+    try:
+        torch.save(obj, tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _sha256(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else "no GPU"
+    return f"{cpu}, {os.cpu_count()} cores, {torch.get_num_threads()} torch threads, {gpu}, torch {torch.__version__}"
+
+
+def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", steps: int | None = None,
+          out_dir: Path | None = None, progress: bool = True, bf16: bool = False) -> Path:
+    """Train the denoiser of ``robot`` at ``preset``; returns the run directory.
+
+    Writes (atomically) ``resume.pt`` (full state) every ``checkpoint_every`` steps and at
+    the end, ``ema.pt`` (EMA weights, normaliser, preset — what :func:`ikgeo.load_model`
+    reads) and ``meta.json``; appends ``loss.csv`` (and ``eval.csv`` when
+    ``eval_every`` > 0). ``steps`` overrides the preset's total step count.
+    """
+    from ikgeo import data as data_mod
+    from ikgeo.presets import content_hash, get_preset
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    cfg: TrainConfig = preset.train
+    if steps is not None:
+        if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+            raise ValueError(f"steps must be a positive integer, got {steps!r}")
+        cfg = TrainConfig(**{**asdict(cfg), "steps": steps})
+    dev = resolve_device(device)
+    run = Path(out_dir) if out_dir else model_dir(robot.name, preset.name)
+    run.mkdir(parents=True, exist_ok=True)
+    ds = data_mod.build(robot, preset, "train", progress=progress)
+    normalizer = Normalizer.fit(ds.q)
+    x_all = normalizer.encode(ds.q).to(dev)
+    c_all = torch.as_tensor(ds.condition, dtype=torch.float32, device=dev)
+    schedule = Schedule(**asdict(preset.diffusion))
+
+    torch.manual_seed(preset.seed)  # parameter initialisation
+    model = Denoiser(2 * robot.n, 15, preset.model).to(dev)
+    ema = copy.deepcopy(model).requires_grad_(False)
+    opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+    gen = torch.Generator(device="cpu").manual_seed(preset.seed + 1)
+    sampler = StratifiedSampler(ds.family, cfg.batch, gen)
+    step, wall = 0, 0.0
+    state_path = run / "resume.pt"
+    identity = {"robot": robot.name, "preset": preset.name, "preset_hash": content_hash(preset),
+                "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed)}
+    if resume and state_path.exists():
+        st = torch.load(state_path, map_location=dev, weights_only=False)
+        if st["identity"] != identity:
+            raise ValueError(f"{state_path} was written by a different run ({st['identity']}); "
+                             f"expected {identity}. Remove it or train without --resume.")
+        model.load_state_dict(st["model"])
+        ema.load_state_dict(st["ema"])
+        opt.load_state_dict(st["opt"])
+        gen.set_state(st["generator"])
+        sampler.calls = st["sampler_calls"]
+        step, wall = st["step"], st["wall_seconds"]
+    elif not resume:
+        for f in ("loss.csv", "eval.csv"):
+            if (run / f).exists():
+                (run / f).unlink()
+    _truncate_csv(run / "loss.csv", step)
+    _truncate_csv(run / "eval.csv", step)
+    T = schedule.T
+    autocast = torch.autocast("cuda", dtype=torch.bfloat16) if (bf16 and dev.type == "cuda") else _null()
+
+    def save_state():
+        _atomic_torch_save({"identity": identity, "model": model.state_dict(), "ema": ema.state_dict(),
+                            "opt": opt.state_dict(), "generator": gen.get_state(), "sampler_calls": sampler.calls,
+                            "step": step, "wall_seconds": wall}, state_path)
+
+    def save_ema():
+        _atomic_torch_save({"identity": identity, "state_dict": {k: v.cpu() for k, v in ema.state_dict().items()},
+                            "normalizer": normalizer.state(), "model_config": asdict(preset.model),
+                            "diffusion": asdict(preset.diffusion), "dim": 2 * robot.n, "step": step}, run / "ema.pt")
+        meta = {**identity, "steps": step, "wall_seconds": round(wall, 1), "machine": _machine(),
+                "train_config": asdict(cfg), "model_config": asdict(preset.model),
+                "parameters": sum(p.numel() for p in model.parameters()), "ema_sha256": _sha256(run / "ema.pt")}
+        tmp = run / ".meta.json.tmp"
+        tmp.write_text(json.dumps(meta, indent=2) + "\n")
+        os.replace(tmp, run / "meta.json")
+
+    bar = tqdm(total=cfg.steps, initial=step, desc=f"train {robot.name} {preset.name}", unit="step",
+               disable=not progress)
+    loss_f = open(run / "loss.csv", "a", newline="")
+    loss_w = csv.writer(loss_f)
+    if step == 0:
+        loss_w.writerow(["step", "loss", "lr"])
+    running, count = 0.0, 0
+    try:
+        while step < cfg.steps:
+            t0 = time.perf_counter()
+            lr = cfg.lr_at(step)
+            for g in opt.param_groups:
+                g["lr"] = lr
+            idx = sampler().to(dev)
+            x0, c = x_all[idx], c_all[idx]
+            t = torch.randint(T, (len(idx),), generator=gen).to(dev)
+            noise = torch.randn(x0.shape, generator=gen).to(dev)
+            drop = (torch.rand(len(idx), generator=gen) < cfg.cond_dropout).to(dev)
+            c = torch.where(drop[:, None], torch.zeros_like(c), c)
+            with autocast:
+                pred = model(schedule.q_sample(x0, t, noise), t, c)
+                loss = torch.nn.functional.mse_loss(pred.float(), noise)
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
+            opt.step()
+            step += 1
+            with torch.no_grad():
+                decay = 0.0 if step <= cfg.ema_warmup else cfg.ema_decay
+                for pe, pm in zip(ema.parameters(), model.parameters()):
+                    pe.lerp_(pm, 1.0 - decay)
+            wall += time.perf_counter() - t0
+            running += loss.item()
+            count += 1
+            if step % cfg.log_every == 0 or step == cfg.steps:
+                loss_w.writerow([step, f"{running / count:.6f}", f"{lr:.3e}"])
+                loss_f.flush()
+                bar.set_postfix(loss=f"{running / count:.4f}")
+                running, count = 0.0, 0
+            if cfg.eval_every and (step % cfg.eval_every == 0 or step == cfg.steps):
+                _evaluate_into(run / "eval.csv", ema, normalizer, schedule, robot, preset, step, dev)
+            if step % cfg.checkpoint_every == 0 or step == cfg.steps:
+                save_state()
+                save_ema()
+            bar.update(1)
+    finally:
+        loss_f.close()
+        bar.close()
+    return run
+
+
+class _null:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def _truncate_csv(path: Path, step: int) -> None:
+    """Drop rows logged after ``step`` (a resumed run rewrites them)."""
+    if not path.exists():
+        return
+    rows = list(csv.reader(open(path, newline="")))
+    if not rows:
+        return
+    kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= step]
+    tmp = path.with_name("." + path.name + ".tmp")
+    with open(tmp, "w", newline="") as f:
+        csv.writer(f).writerows(kept)
+    os.replace(tmp, path)
+
+
+def _evaluate_into(path: Path, ema, normalizer, schedule, robot, preset, step: int, dev) -> None:
+    """Append per-family median sample errors of the EMA model at ``step`` to ``path``."""
+    from ikgeo.diffusion.evaluate import sample_errors
+
+    res = sample_errors(ema, normalizer, schedule, robot, preset, samples_per_target=preset.eval_samples_per_target,
+                        device=dev, progress=False)
+    new = not path.exists()
+    with open(path, "a", newline="") as f:
+        w = csv.writer(f)
+        if new:
+            w.writerow(["step"] + [f"{fam}:{k}" for fam in FAMILY_NAMES for k in ("pos_mm", "orn_deg")])
+        w.writerow([step] + [f"{res[fam][k]:.3f}" if res[fam][k] is not None else "" for fam in FAMILY_NAMES
+                             for k in ("pos_mm", "orn_deg")])

@@ -1,0 +1,163 @@
+"""Diffusion: schedule, network size, exact-ε DDIM inversion, encoding, training and resume."""
+
+import numpy as np
+import pytest
+import torch
+
+import ikgeo
+from ikgeo.diffusion import Normalizer, Schedule, decode_from, invert, load_model, sample
+from ikgeo.diffusion.train import StratifiedSampler, train
+
+
+class GaussianEps(torch.nn.Module):
+    """Exact ε for data x0 ~ N(μ, diag σ²) under the VP forward process."""
+
+    def __init__(self, mu, sigma, schedule):
+        super().__init__()
+        self.mu, self.var, self.schedule, self.dim = mu, sigma**2, schedule, len(mu)
+
+    def forward(self, x, t, c):
+        ab = self.schedule.alpha_bar_at(t, x.dtype)
+        return (1 - ab).sqrt() * (x - ab.sqrt() * self.mu) / (ab * self.var + 1 - ab)
+
+
+def test_schedule_shape_and_monotone():
+    s = Schedule()
+    assert s.betas.shape == s.alpha_bar.shape == (100,) and s.betas.dtype == np.float64
+    assert np.all(np.diff(s.betas) > 0) and np.all(np.diff(s.alpha_bar) < 0)
+    assert 1e-4 < s.betas[0] < 1e-4 + 0.003 * (2e-2 - 1e-4) and 2e-2 - 0.003 * (2e-2 - 1e-4) < s.betas[-1] < 2e-2
+    assert 0 < s.alpha_bar[-1] < s.alpha_bar[0] < 1
+    assert s.alpha_bar[-1] == pytest.approx(0.363, abs=0.01)  # x_T keeps signal amplitude √0.363 ≈ 0.6
+
+
+def test_paper_denoiser_has_25_6M_parameters():
+    for robot in ("ur5", "panda"):
+        n = sum(p.numel() for p in ikgeo.build_denoiser(robot, "paper").parameters())
+        assert abs(n - 25.6e6) <= 0.01 * 25.6e6
+
+
+def test_denoiser_shapes():
+    net = ikgeo.build_denoiser("panda", "smoke")
+    out = net(torch.zeros(5, 14), torch.arange(5), torch.zeros(5, 15))
+    assert out.shape == (5, 14) and out.dtype == torch.float32
+
+
+def test_exact_eps_inversion_round_trip():
+    s = Schedule()
+    g = torch.Generator().manual_seed(0)
+    mu = torch.randn(6, generator=g, dtype=torch.float64)
+    sigma = torch.rand(6, generator=g, dtype=torch.float64) * 1.3 + 0.2
+    model = GaussianEps(mu, sigma, s)
+    x0 = mu + sigma * torch.randn(64, 6, generator=g, dtype=torch.float64)
+    c = torch.zeros(64, 15, dtype=torch.float64)
+    for t_bar in (99, 50, 10):
+        errors = []
+        for refine in (0, 1, 2):
+            latent = invert(model, s, x0, c, t_bar, refine=refine)
+            assert latent.shape == x0.shape and latent.dtype == x0.dtype
+            errors.append((decode_from(model, s, latent, c, t_bar) - x0).abs().max().item())
+        assert errors[2] < 1e-3 and errors[2] < errors[1] < errors[0], (t_bar, errors)
+        assert errors[0] < 0.05  # the paper's eq. ddim_inv alone: a small drift
+    # DDIM from the true marginal of x_{T-1} lands on the data distribution; from N(0, I) it does
+    # not: ᾱ_{T-1} ≈ 0.363, so x_{T-1} still carries √0.363 ≈ 0.6 of the signal (the prior mismatch)
+    c = torch.zeros(4000, 15, dtype=torch.float64)
+    ab = float(s.alpha_bar[-1])
+    x_T = ab**0.5 * mu + (ab * sigma**2 + 1 - ab).sqrt() * torch.randn(4000, 6, generator=g, dtype=torch.float64)
+    xs = decode_from(model, s, x_T, c, s.T - 1)
+    assert torch.allclose(xs.mean(0), mu, atol=0.1) and torch.allclose(xs.std(0), sigma, atol=0.1)
+    xs = sample(model, s, c, generator=g)
+    assert (xs.mean(0) - mu).abs().max() > 0.3
+
+
+def test_invert_rejects_bad_t_bar():
+    s = Schedule()
+    with pytest.raises(ValueError, match="t_bar must be in 0…99"):
+        invert(GaussianEps(torch.zeros(2), torch.ones(2), s), s, torch.zeros(1, 2), torch.zeros(1, 15), 100)
+
+
+def test_encode_decode_round_trip(robot, rng):
+    q = robot.random_configurations(100, rng)
+    norm = Normalizer.fit(q)
+    x = norm.encode(q)
+    assert x.shape == (100, 2 * robot.n) and x.dtype == torch.float32
+    np.testing.assert_allclose(x.mean(0).numpy(), 0, atol=1e-5)
+    back = norm.decode(x.double()).numpy()
+    np.testing.assert_allclose(np.sin(back), np.sin(q), atol=1e-6)
+    np.testing.assert_allclose(np.cos(back), np.cos(q), atol=1e-6)
+
+
+def test_stratified_sampler_balances_families():
+    family = np.repeat(np.arange(7), [1000, 10, 500, 3, 50, 70, 700])
+    s = StratifiedSampler(family, 700, torch.Generator().manual_seed(0))
+    counts = np.bincount(family[s().numpy()], minlength=7)
+    assert np.all(counts == 100)
+    s = StratifiedSampler(family, 64, torch.Generator().manual_seed(0))
+    total = sum(np.bincount(family[s().numpy()], minlength=7) for _ in range(7))
+    assert np.all(total == 64)
+
+
+@pytest.fixture
+def models(tmp_path, monkeypatch):
+    monkeypatch.setenv("IKGEO_MODELS", str(tmp_path / "models"))
+    monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "cache"))
+    return tmp_path / "models"
+
+
+def test_resume_gives_same_weights(models, tmp_path):
+    full = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "full")
+    part = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "part", steps=20)
+    assert torch.load(part / "resume.pt", weights_only=False)["step"] == 20
+    # the resumed run continues to the preset's 40 steps
+    part = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "part", resume=True)
+    a = torch.load(full / "ema.pt", weights_only=False)["state_dict"]
+    b = torch.load(part / "ema.pt", weights_only=False)["state_dict"]
+    for k in a:
+        assert torch.equal(a[k], b[k]), k
+    lines = (part / "loss.csv").read_text().splitlines()
+    assert lines[0] == "step,loss,lr" and [int(r.split(",")[0]) for r in lines[1:]] == [10, 20, 30, 40]
+
+
+def test_trained_model_loads_and_uses_condition(models):
+    train("ur5", "smoke", device="cpu", progress=False)
+    tm = load_model("ur5", "smoke")
+    assert tm.step == 40
+    ur5 = ikgeo.load_robot("ur5")
+    q = ur5.random_configurations(2, np.random.default_rng(0))
+    (p, R) = ur5.fk(q)
+    c1 = ikgeo.Constraint("se3", p[0], R[0]).encode(ur5)
+    c2 = ikgeo.Constraint("se3", p[0], R[1]).encode(ur5)
+    x = torch.zeros(1, 12)
+    t = torch.tensor([10])
+    e1 = tm.denoiser(x, t, torch.as_tensor(c1[None], dtype=torch.float32))
+    e2 = tm.denoiser(x, t, torch.as_tensor(c2[None], dtype=torch.float32))
+    assert (e1 - e2).abs().max() > 1e-6  # R* reaches the prediction
+    qs = tm.sample_q(np.stack([c1, c2]))
+    assert qs.shape == (2, 6) and np.all(np.abs(qs) <= np.pi)
+
+
+def test_missing_checkpoint_names_the_command(models):
+    with pytest.raises(FileNotFoundError, match="python -m ikgeo train --robot panda --preset smoke"):
+        load_model("panda", "smoke")
+
+
+def test_bad_training_arguments(models):
+    with pytest.raises(ValueError, match="steps must be a positive integer"):
+        train("ur5", "smoke", steps=0, progress=False)
+    with pytest.raises(ValueError, match="preset must be one of"):
+        train("ur5", "huge", progress=False)
+    with pytest.raises(ValueError, match="device"):
+        train("ur5", "smoke", device="cuda:7" if not torch.cuda.is_available() else "tpu", progress=False)
+
+
+def test_cli_train_and_samples_at_smoke(models, tmp_path, monkeypatch):
+    import json
+
+    from ikgeo import cli
+
+    monkeypatch.setattr(cli, "REPO", tmp_path)
+    assert cli.main(["train", "--robot", "panda", "--preset", "smoke", "--quiet"]) == 0
+    assert cli.main(["samples", "--robot", "panda", "--preset", "smoke", "--samples", "2", "--quiet"]) == 0
+    report = json.loads((tmp_path / "results" / "smoke" / "panda" / "samples.json").read_text())
+    fams = report["families"]
+    assert fams["plane"]["orn_deg"] is None and fams["orientation"]["pos_mm"] is None
+    assert fams["se3"]["pos_mm"] > 0 and fams["se3"]["paper_pos_mm"] == 12.0
