@@ -49,3 +49,23 @@ size_sweep_compare:       # Table tab:size-sweep-compare: median errors, positio
     plane+orientation: {per_family: {pos_mm: 8.8,  orn_deg: 3.1},  joint: {pos_mm: 4.9,  orn_deg: 1.7}}
     line+orientation:  {per_family: {pos_mm: 14.6, orn_deg: 4.3},  joint: {pos_mm: 7.8,  orn_deg: 3.5}}
     se3:               {per_family: {pos_mm: 12.4, orn_deg: 3.4},  joint: {pos_mm: 9.1,  orn_deg: 2.3}}
+
+intrinsic_dimension_estimates:   # Table tab:id-full: medians over targets
+  panda:
+    plane:             {analytic: 6, mle_nn2: 4.2, mle_nn10: 4.2, pca90: 4, pca99: 6, twonn: 3.4, score_svd: 6, score_svd_dagger: 6}
+    line:              {analytic: 5, mle_nn2: 4.2, mle_nn10: 3.7, pca90: 4, pca99: 5, twonn: 5.3, score_svd: 5, score_svd_dagger: 5}
+    position:          {analytic: 4, mle_nn2: 3.6, mle_nn10: 3.2, pca90: 3, pca99: 4, twonn: 5.0, score_svd: 4, score_svd_dagger: 4}
+    orientation:       {analytic: 4, mle_nn2: 3.6, mle_nn10: 3.2, pca90: 3, pca99: 4, twonn: 5.0, score_svd: 4, score_svd_dagger: 4}
+    plane+orientation: {analytic: 3, mle_nn2: 2.9, mle_nn10: 2.5, pca90: 3, pca99: 4, twonn: 4.0, score_svd: 3, score_svd_dagger: 3}
+    line+orientation:  {analytic: 3, mle_nn2: 2.9, mle_nn10: 2.6, pca90: 3, pca99: 4, twonn: 4.0, score_svd: 3, score_svd_dagger: 3}
+    se3:               {analytic: 1, mle_nn2: 3.7, mle_nn10: 2.2, pca90: 2, pca99: 5, twonn: 5.1, score_svd: 1, score_svd_dagger: 1}
+  ur5:
+    plane:             {analytic: 5, mle_nn2: 3.3, mle_nn10: 3.4, pca90: 3, pca99: 5, twonn: 2.4, score_svd: 5, score_svd_dagger: 5}
+    line:              {analytic: 4, mle_nn2: 3.2, mle_nn10: 3.2, pca90: 3, pca99: 5, twonn: 3.5, score_svd: 4, score_svd_dagger: 4}
+    position:          {analytic: 3, mle_nn2: 2.9, mle_nn10: 2.6, pca90: 3, pca99: 3, twonn: 4.0, score_svd: 3, score_svd_dagger: 3}
+    orientation:       {analytic: 3, mle_nn2: 2.8, mle_nn10: 2.3, pca90: 3, pca99: 3, twonn: 3.9, score_svd: 3, score_svd_dagger: 3}
+    plane+orientation: {analytic: 2, mle_nn2: 2.0, mle_nn10: 1.7, pca90: 2, pca99: 2, twonn: 2.8, score_svd: 2, score_svd_dagger: 2}
+    line+orientation:  {analytic: 2, mle_nn2: 2.1, mle_nn10: 1.7, pca90: 2, pca99: 3, twonn: 2.9, score_svd: 2, score_svd_dagger: 2}
+    se3:               {analytic: 0, mle_nn2: 4.8, mle_nn10: 4.0, pca90: 4, pca99: 6, twonn: 7.6, score_svd: 3, score_svd_dagger: 0}
+
+score_svd_defaults: {t: 15, K: 50, targets_per_family: 15, samples_per_target: 5}   # Appendix app:discrete

@@ -1,0 +1,174 @@
+"""The intrinsic-dimension study of one robot (paper Section "Recovering ID", Appendix
+"Intrinsic Dimension Estimation"): Score-SVD / Score-SVD† on analytic solution sets,
+neighbourhood baselines on valid model samples, and the t and K sweeps.
+
+Results are written to ``results/<preset>/<robot>/intrinsic_dim.json``; keys:
+
+* ``params``: robot, preset, t, K, seed, targets and samples per target, checkpoint step;
+* ``families.<family>``: ``analytic_id`` (n − rank Dh_c), ``score_svd``,
+  ``score_svd_dagger``, ``mle_nn2``, ``mle_nn10``, ``pca90``, ``pca99``, ``twonn``
+  (medians over targets), ``per_target`` (the per-target medians of every estimator),
+  ``ci`` (95 % bootstrap CIs of the median over targets), ``spectrum_mean`` /
+  ``spectrum_sd`` (n,), ``valid_fraction`` (of model samples used by the baselines);
+* ``t_sweep`` / ``K_sweep``: ``values`` and, per family, ``score_svd`` / ``score_svd_dagger``
+  {median, q25, q75} over targets at each value.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import warnings
+from pathlib import Path
+
+import numpy as np
+import torch
+from scipy.stats import bootstrap
+
+from ikgeo.analysis.intrinsic_dim import score_svd
+from ikgeo.constraints import FAMILY_NAMES, Constraint
+
+__all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG"]
+
+T_SWEEP = (1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99)
+K_SWEEP = (2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100)
+# a model sample is "valid" for the baselines when it satisfies its constraint to within these
+VALID_POS_MM = 20.0
+VALID_ORN_DEG = 5.0
+_REPO = Path(__file__).resolve().parents[2]
+
+
+def select_samples(ev, family: str, targets: int, per_target: int, rng: np.random.Generator):
+    """Up to ``targets`` held-out targets of ``family`` × ``per_target`` analytic solutions each.
+
+    Returns target indices (T,), configurations (T,S,n) drawn uniformly without replacement
+    from each target's solution set (targets with fewer than S solutions use all of theirs,
+    padded by repetition).
+    """
+    fi = FAMILY_NAMES.index(family)
+    tids = np.flatnonzero(ev.target_family == fi)[:targets]
+    qs = []
+    for t in tids:
+        sols = ev.solutions_of(t)
+        pick = rng.choice(len(sols), size=per_target, replace=len(sols) < per_target)
+        qs.append(sols[pick])
+    return tids, np.stack(qs)
+
+
+def _median_ci(values: np.ndarray, seed: int) -> list[float]:
+    """95 % bootstrap CI of the median of ``values`` (scipy.stats.bootstrap, percentile)."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if len(values) < 2 or np.all(values == values[0]):
+        v = float(values[0]) if len(values) else float("nan")
+        return [v, v]
+    res = bootstrap((values,), np.median, confidence_level=0.95, n_resamples=2000, method="percentile",
+                    random_state=np.random.default_rng(seed))
+    return [float(res.confidence_interval.low), float(res.confidence_interval.high)]
+
+
+def _baselines(q: np.ndarray) -> dict[str, float]:
+    """Neighbourhood estimates (scikit-dimension) of one point cloud q (N,n) in joint space."""
+    import skdim
+
+    q = np.unique(np.round(q, 9), axis=0)  # zero distances make MLE and TwoNN return NaN
+    out = {k: float("nan") for k in ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")}
+    if len(q) < 12:
+        return out
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        out["mle_nn2"] = float(skdim.id.MLE().fit(q, n_neighbors=2).dimension_)
+        out["mle_nn10"] = float(skdim.id.MLE().fit(q, n_neighbors=10).dimension_)
+        nn = min(20, len(q) - 1)
+        out["pca90"] = float(np.median(skdim.id.lPCA(ver="ratio", alphaRatio=0.90).fit_pw(q, n_neighbors=nn).dimension_pw_))
+        out["pca99"] = float(np.median(skdim.id.lPCA(ver="ratio", alphaRatio=0.99).fit_pw(q, n_neighbors=nn).dimension_pw_))
+        out["twonn"] = float(skdim.id.TwoNN().fit(q).dimension_)
+    return out
+
+
+def _sweep(tm, x0, c, values, t, K, which: str, gen) -> dict:
+    """Score-SVD estimates (per target median over samples) at each t or K value."""
+    T, S, d = x0.shape
+    out = {"score_svd": [], "score_svd_dagger": []}
+    for v in values:
+        res = score_svd(tm.denoiser, tm.schedule, x0.reshape(-1, d), c.reshape(-1, c.shape[-1]),
+                        t=v if which == "t" else t, K=v if which == "K" else K, generator=gen)
+        for key, name in (("d_score_svd", "score_svd"), ("d_score_svd_dagger", "score_svd_dagger")):
+            per_target = np.median(res[key].reshape(T, S), axis=1)
+            q25, med, q75 = np.percentile(per_target, [25, 50, 75])
+            out[name].append({"median": float(med), "q25": float(q25), "q75": float(q75)})
+    return out
+
+
+def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t_sweep=T_SWEEP, K_sweep=K_SWEEP,
+                 baseline_samples: int = 400, write: bool = True, progress: bool = True) -> dict:
+    """Every number of the ID section for one robot; written to results/<preset>/<robot>/intrinsic_dim.json."""
+    from tqdm.auto import tqdm
+
+    from ikgeo import data
+    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion.evaluate import sample_targets
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    tm = load_model(robot.name, preset)
+    for name, v in (("t", t), ("K", K)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
+            raise ValueError(f"{name} must be an integer, got {v!r}")
+    if not 1 <= t <= tm.schedule.T - 1:
+        raise ValueError(f"t must be in 1…{tm.schedule.T - 1}, got {t}")
+    if K < 1:
+        raise ValueError(f"K must be a positive integer, got {K}")
+    ev = data.build(robot, preset, "eval", progress=progress)
+    rng = np.random.default_rng(seed)
+    gen = torch.Generator().manual_seed(seed)
+    dp = preset.data
+    result = {"params": {"robot": robot.name, "preset": preset.name, "t": int(t), "K": int(K), "seed": seed,
+                         "targets_per_family": dp.id_targets, "samples_per_target": dp.id_samples_per_target,
+                         "baseline_samples_per_target": baseline_samples, "checkpoint_step": tm.step,
+                         "valid_pos_mm": VALID_POS_MM, "valid_orn_deg": VALID_ORN_DEG},
+              "families": {}, "t_sweep": {"values": list(t_sweep), "families": {}},
+              "K_sweep": {"values": list(K_sweep), "families": {}}}
+    for fam in tqdm(FAMILY_NAMES, desc=f"ID {robot.name}", disable=not progress):
+        tids, q = select_samples(ev, fam, dp.id_targets, dp.id_samples_per_target, rng)
+        T, S, n = q.shape
+        x0 = tm.normalizer.encode(q.reshape(-1, n)).reshape(T, S, -1)
+        c = torch.as_tensor(ev.target_condition[tids], dtype=torch.float32)[:, None].expand(T, S, 15)
+        res = score_svd(tm.denoiser, tm.schedule, x0.reshape(T * S, -1), c.reshape(T * S, 15), t=t, K=K, generator=gen)
+        c0 = Constraint(fam, ev.target_p[tids[0]], ev.target_R[tids[0]])
+        analytic = robot.n - int(np.linalg.matrix_rank(c0.jacobian(robot, q[0, 0]), tol=1e-6))
+        per_target = {"score_svd": np.median(res["d_score_svd"].reshape(T, S), axis=1),
+                      "score_svd_dagger": np.median(res["d_score_svd_dagger"].reshape(T, S), axis=1)}
+        # baselines on valid model samples, per target
+        qs = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], baseline_samples, seed)
+        base = {k: [] for k in ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")}
+        valid_total = 0
+        for i, tid in enumerate(tids):
+            con = Constraint(fam, ev.target_p[tid], ev.target_R[tid])
+            qi = robot.wrap(qs[i])
+            pos, orn = con.errors(robot, qi)
+            ok = (np.nan_to_num(pos) <= VALID_POS_MM) & (np.nan_to_num(orn) <= VALID_ORN_DEG)
+            valid_total += int(ok.sum())
+            for k, v in _baselines(qi[ok]).items():
+                base[k].append(v)
+        per_target.update({k: np.asarray(v) for k, v in base.items()})
+        sv = res["singular_values"]
+        entry = {"analytic_id": analytic}
+        entry.update({k: float(np.nanmedian(v)) if np.isfinite(v).any() else None for k, v in per_target.items()})
+        entry["per_target"] = {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in per_target.items()}
+        entry["ci"] = {k: _median_ci(v, seed) for k, v in per_target.items()}
+        entry["spectrum_mean"] = sv.mean(axis=0).tolist()
+        entry["spectrum_sd"] = sv.std(axis=0).tolist()
+        entry["valid_fraction"] = valid_total / (len(tids) * baseline_samples)
+        result["families"][fam] = entry
+        result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", gen)
+        result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", gen)
+    if write:
+        out = _REPO / "results" / preset.name / robot.name / "intrinsic_dim.json"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_name("." + out.name + ".tmp")
+        tmp.write_text(json.dumps(result, indent=1) + "\n")
+        os.replace(tmp, out)
+    return result

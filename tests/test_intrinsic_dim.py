@@ -1,0 +1,87 @@
+"""Score-SVD and Score-SVD† against exact scores of synthetic manifolds (no training)."""
+
+import numpy as np
+import pytest
+import torch
+
+from ikgeo.analysis import gap_estimate, score_svd
+from ikgeo.diffusion import Schedule
+
+
+class SubspaceGaussianEps(torch.nn.Module):
+    """Exact ε for data N(0, A Aᵀ) on a d-dimensional linear subspace (A: n×d orthonormal)."""
+
+    def __init__(self, A, schedule):
+        super().__init__()
+        self.P, self.schedule = A @ A.T, schedule
+
+    def forward(self, x, t, c):
+        ab = self.schedule.alpha_bar_at(t, x.dtype)
+        # Σ_t⁻¹ = P + (I − P)/(1 − ᾱ);  ε = √(1−ᾱ) Σ_t⁻¹ x
+        return (1 - ab).sqrt() * (x @ self.P + (x - x @ self.P) / (1 - ab))
+
+
+class CircleEps(torch.nn.Module):
+    """Exact ε of the noised empirical distribution of M points on a unit circle in R^3."""
+
+    def __init__(self, points, schedule):
+        super().__init__()
+        self.points, self.schedule = points, schedule
+
+    def forward(self, x, t, c):
+        ab = self.schedule.alpha_bar_at(t, x.dtype)
+        mu = ab.sqrt()[:, :, None] * self.points.T[None]  # (B,3,M)
+        d2 = ((x[:, :, None] - mu) ** 2).sum(1)  # (B,M)
+        w = torch.softmax(-d2 / (2 * (1 - ab)), dim=1)
+        mean = (w[:, None, :] * mu).sum(-1)
+        return (x - mean) / (1 - ab).sqrt()
+
+
+@pytest.mark.parametrize("n", [6, 12])
+def test_linear_subspaces(n):
+    s = Schedule()
+    g = torch.Generator().manual_seed(0)
+    for d in range(n):
+        A = torch.linalg.qr(torch.randn(n, n, generator=g, dtype=torch.float64))[0][:, :d]
+        model = SubspaceGaussianEps(A, s)
+        x0 = torch.randn(8, d, generator=g, dtype=torch.float64) @ A.T
+        out = score_svd(model, s, x0, torch.zeros(8, 15, dtype=torch.float64), t=15, K=50, generator=g)
+        assert np.all(out["d_score_svd_dagger"] == d), (n, d, out["d_score_svd_dagger"])
+        if d > 0:
+            assert np.all(out["d_score_svd"] == d)
+        else:  # every direction is normal: plain Score-SVD has no gap to find
+            assert np.all(out["d_score_svd"] > 0)
+        assert out["singular_values"].shape == (8, n)
+        assert np.all(np.diff(out["singular_values"], axis=1) <= 1e-9)
+
+
+def test_circle_at_small_t():
+    s = Schedule()
+    g = torch.Generator().manual_seed(1)
+    th = torch.linspace(0, 2 * np.pi, 4001, dtype=torch.float64)[:-1]
+    pts = torch.stack([torch.cos(th), torch.sin(th), torch.zeros_like(th)], 1)
+    model = CircleEps(pts, s)
+    x0 = pts[::500]
+    for t in (3, 8):
+        out = score_svd(model, s, x0, torch.zeros(len(x0), 15, dtype=torch.float64), t=t, K=30, generator=g)
+        assert np.all(out["d_score_svd"] == 1) and np.all(out["d_score_svd_dagger"] == 1), t
+
+
+def test_gap_rule_examples_from_the_paper():
+    se3 = [149.7, 138.0, 133.2, 117.6, 105.5, 102.2, 99.3, 89.4, 85.5, 71.8, 59.5, 48.6]
+    line = [145.8, 137.1, 128.8, 120.6, 101.2, 93.5, 85.5, 79.8, 10.4, 5.6, 4.0, 3.4]
+    assert gap_estimate(np.array([se3]), dagger=False)[0] == 9
+    assert gap_estimate(np.array([se3]), dagger=True)[0] == 0
+    assert gap_estimate(np.array([line]), dagger=False)[0] == 4
+    assert gap_estimate(np.array([line]), dagger=True)[0] == 4
+
+
+@pytest.mark.parametrize("kwargs, match", [({"t": 0}, "t must be an integer in 1…99"),
+                                            ({"t": 100}, "t must be"), ({"t": 2.5}, "t must be"),
+                                            ({"K": 0}, "K must be a positive integer")])
+def test_bad_t_and_K(kwargs, match):
+    s = Schedule()
+    model = SubspaceGaussianEps(torch.eye(3, dtype=torch.float64)[:, :1], s)
+    with pytest.raises(ValueError, match=match):
+        score_svd(model, s, torch.zeros(1, 3, dtype=torch.float64), torch.zeros(1, 15, dtype=torch.float64),
+                  **({"t": 15, "K": 10} | kwargs))
