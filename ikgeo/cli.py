@@ -3,11 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import subprocess
-import sys
-from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
+from ikgeo.paths import REPO, results_dir
 
 
 def _families(args) -> int:
@@ -68,10 +65,10 @@ def _data(args) -> int:
                 row += f" {paper:>12,} {entry['ratio_to_paper']:>7.2f}"
             report["families"][name] = entry
             print(row)
-        out = REPO / "results" / preset.name / robot / "dataset.json"
+        out = results_dir(preset.name, robot) / "dataset.json"
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(report, indent=2) + "\n")
-        print(f"written {out.relative_to(REPO)}")
+        print(f"written {out}")
     return 0
 
 
@@ -117,10 +114,10 @@ def _samples(args) -> int:
             report["families"][fam] = {"pos_mm": r["pos_mm"], "orn_deg": r["orn_deg"], "samples": r["samples"],
                                        "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"]}
             print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(p['pos_mm']):>7} {fmt(r['orn_deg']):>8} {fmt(p['orn_deg']):>7}")
-        out = REPO / "results" / preset.name / name / "samples.json"
+        out = results_dir(preset.name, name) / "samples.json"
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(report, indent=2) + "\n")
-        print(f"written {out.relative_to(REPO)}")
+        print(f"written {out}")
     return 0
 
 
@@ -134,11 +131,23 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _run(args) -> int:
+    """Execute the notebooks with papermill into book/ and build the book."""
+    from ikgeo import book
+
+    robots = None if args.robot == "all" else [args.robot]
+    if not args.build_only:
+        paths = book.execute(args.only, robots, args.preset)
+        for p in paths:
+            print(f"executed {p}")
+    return 0 if args.no_build else book.build()
+
+
 def _book(args) -> int:
-    """Build the Jupyter Book into _build/html (warnings fail the build)."""
-    cmd = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(REPO), "-W", "--keep-going"]
-    print("Only the kinematic foundation exists so far; building the book skeleton:", " ".join(cmd))
-    return subprocess.call(cmd, cwd=REPO)
+    """Build the book from the executed notebooks already in book/."""
+    from ikgeo import book
+
+    return book.build()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -197,8 +206,21 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
     sm.add_argument("--quiet", action="store_true", help="no progress bars")
     sm.set_defaults(func=_samples)
+    run = sub.add_parser(
+        "run", help="execute the book's notebooks (papermill) and build the book",
+        description="Convert notebooks/<section>.md with jupytext, execute each with papermill for each robot into "
+                    "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset), then "
+                    "build the book with `jupyter-book build . -W` into _build/html.")
+    run.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
+    run.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="robot(s) (default: all)")
+    run.add_argument("--only", action="append", metavar="SECTION",
+                     help="run only this section (repeatable); sections: " + ", ".join(__import__("ikgeo.book").book.SECTIONS))
+    run.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
+    run.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
+    run.set_defaults(func=_run)
     book = sub.add_parser("book", help="build the Jupyter Book into _build/html",
-                          description="Build the book with `jupyter-book build . -W` (a warning fails the build).")
+                          description="Build the book with `jupyter-book build . -W` (a warning fails the build) "
+                                      "from the executed notebooks already in book/.")
     book.set_defaults(func=_book)
     return parser
 

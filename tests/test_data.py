@@ -155,7 +155,7 @@ def test_unwritable_cache(tmp_path, monkeypatch):
 def test_cli_data_writes_report(cache, tmp_path, monkeypatch, capsys):
     from ikgeo import cli
 
-    monkeypatch.setattr(cli, "REPO", tmp_path)
+    monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
     assert cli.main(["data", "--robot", "ur5", "--preset", "smoke", "--quiet"]) == 0
     report = json.loads((tmp_path / "results" / "smoke" / "ur5" / "dataset.json").read_text())
     assert set(report["families"]) == set(ikgeo.FAMILY_NAMES)

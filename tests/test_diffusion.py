@@ -154,7 +154,7 @@ def test_cli_train_and_samples_at_smoke(models, tmp_path, monkeypatch):
 
     from ikgeo import cli
 
-    monkeypatch.setattr(cli, "REPO", tmp_path)
+    monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
     assert cli.main(["train", "--robot", "panda", "--preset", "smoke", "--quiet"]) == 0
     assert cli.main(["samples", "--robot", "panda", "--preset", "smoke", "--samples", "2", "--quiet"]) == 0
     report = json.loads((tmp_path / "results" / "smoke" / "panda" / "samples.json").read_text())

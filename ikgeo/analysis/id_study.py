@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -35,7 +34,6 @@ K_SWEEP = (2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100)
 # a model sample is "valid" for the baselines when it satisfies its constraint to within these
 VALID_POS_MM = 20.0
 VALID_ORN_DEG = 5.0
-_REPO = Path(__file__).resolve().parents[2]
 
 
 def select_samples(ev, family: str, targets: int, per_target: int, rng: np.random.Generator):
@@ -166,7 +164,9 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", gen)
         result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", gen)
     if write:
-        out = _REPO / "results" / preset.name / robot.name / "intrinsic_dim.json"
+        from ikgeo.paths import results_dir
+
+        out = results_dir(preset.name, robot.name) / "intrinsic_dim.json"
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = out.with_name("." + out.name + ".tmp")
         tmp.write_text(json.dumps(result, indent=1) + "\n")

@@ -1,0 +1,90 @@
+"""Execute the book's notebooks with papermill and build it with Jupyter Book.
+
+``notebooks/<section>.md`` (jupytext MyST sources, each with a ``parameters`` cell) are
+converted to notebooks and executed once per robot into
+``book/results/<section>_<robot>.ipynb``; ``jupyter-book build . -W`` then renders them
+(execution off: what the book shows is what papermill produced).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from tqdm.auto import tqdm
+
+__all__ = ["SECTIONS", "execute", "build"]
+
+REPO = Path(__file__).resolve().parent.parent
+# section name -> robots it runs for
+SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda")}
+
+
+def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
+            out_dir: Path | None = None, progress: bool = True) -> list[Path]:
+    """Convert and execute notebooks; returns the executed notebook paths."""
+    import jupytext
+    import papermill as pm
+
+    from ikgeo._checks import check_choice
+    from ikgeo.presets import get_preset
+
+    get_preset(preset)
+    sections = list(SECTIONS) if not sections else [check_choice(s, list(SECTIONS), "section") for s in sections]
+    out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    jobs = [(s, r) for s in sections for r in SECTIONS[s] if robots is None or r in robots]
+    done = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for section, robot in tqdm(jobs, desc="notebooks", disable=not progress):
+            src = Path(tmp) / f"{section}.ipynb"
+            jupytext.write(jupytext.read(REPO / "notebooks" / f"{section}.md"), src)
+            out = out_dir / f"{section}_{robot}.ipynb"
+            tmp_out = out.with_name("." + out.name + ".tmp.ipynb")
+            params = {"robot": robot, "preset": preset, **(parameters or {})}
+            try:
+                pm.execute_notebook(str(src), str(tmp_out), parameters=params, cwd=str(REPO), progress_bar=False,
+                                    kernel_name="python3")
+                _sanitize(tmp_out, robot)
+                tmp_out.replace(out)
+            finally:
+                if tmp_out.exists():
+                    tmp_out.unlink()
+            done.append(out)
+    return done
+
+
+def _sanitize(path: Path, robot: str) -> None:
+    """Name the robot in the page title and figure labels; drop volatile papermill timings and stderr."""
+    import nbformat
+
+    from ikgeo.robots import ROBOTS
+
+    nb = nbformat.read(path, as_version=4)
+    for cell in nb.cells:
+        cell.metadata.pop("papermill", None)
+        cell.metadata.pop("execution", None)
+        fig = cell.metadata.get("mystnb", {}).get("figure")
+        if fig and "name" in fig and not fig["name"].endswith("-" + robot):
+            fig["name"] = f"{fig['name']}-{robot}"  # one page per robot: figure labels must differ
+        if cell.cell_type == "code":
+            cell.outputs = [o for o in cell.get("outputs", []) if not (o.get("name") == "stderr")]
+    for cell in nb.cells:
+        if cell.cell_type == "markdown" and cell.source.lstrip().startswith("# "):
+            first, _, rest = cell.source.lstrip().partition("\n")
+            cell.source = f"{first} — {ROBOTS[robot].label}\n{rest}"
+            break
+    nb.metadata.get("papermill", {}).pop("start_time", None)
+    for key in ("end_time", "duration", "input_path", "output_path"):
+        nb.metadata.get("papermill", {}).pop(key, None)
+    nbformat.write(nb, path)
+
+
+def build(strict: bool = True) -> int:
+    """``jupyter-book build .`` (``-W``: a warning fails the build); returns its exit code."""
+    cmd = [str(Path(sys.executable).with_name("jupyter-book")), "build", str(REPO), "--keep-going"]
+    if strict:
+        cmd.insert(3, "-W")
+    return subprocess.call(cmd, cwd=REPO)

@@ -1,0 +1,38 @@
+"""Helpers for the book's results pages: provenance lines and paper-vs-this-run tables."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import subprocess
+from pathlib import Path
+
+__all__ = ["provenance", "markdown_table"]
+
+_REPO = Path(__file__).resolve().parent.parent
+
+
+def _git_commit() -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=_REPO, capture_output=True, text=True,
+                              check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def provenance(robot: str, preset: str) -> str:
+    """One Markdown line: preset, checkpoint sha256 and step, git commit, date."""
+    from ikgeo.diffusion.train import model_dir
+
+    meta_path = model_dir(robot, preset) / "meta.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    sha = meta.get("ema_sha256", "none")[:12]
+    return (f"*Produced from preset `{preset}`, checkpoint `{robot}-{preset}` (sha256 `{sha}…`, step "
+            f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}.*")
+
+
+def markdown_table(header: list[str], rows: list[list]) -> str:
+    """A GitHub/MyST Markdown table."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
