@@ -19,7 +19,8 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 book: $(STAMP)
-	$(PY) -m ikgeo book
+	$(PY) -m ikgeo data --preset cpu --quiet
+	$(PY) -m ikgeo run --preset cpu
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_ik.py

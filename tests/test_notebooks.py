@@ -1,0 +1,52 @@
+"""Every notebook source executes at the smoke preset through papermill (fresh smoke models)."""
+
+import json
+
+import nbformat
+import pytest
+
+from ikgeo import book
+from ikgeo.diffusion.train import train
+
+
+@pytest.fixture(scope="module")
+def smoke_env(tmp_path_factory):
+    root = tmp_path_factory.mktemp("nb")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("IKGEO_MODELS", str(root / "models"))
+    mp.setenv("IKGEO_CACHE", str(root / "cache"))
+    mp.setenv("IKGEO_RESULTS", str(root / "results"))
+    for robot in ("ur5", "panda"):
+        train(robot, "smoke", device="cpu", progress=False)
+    yield root
+    mp.undo()
+
+
+@pytest.mark.parametrize("section", list(book.SECTIONS))
+def test_notebook_executes_at_smoke(smoke_env, section):
+    params = {"baseline_samples": 20, "t": 10, "K": 30} if section == "intrinsic_dimension" else {}
+    paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
+    nb = nbformat.read(paths[0], as_version=4)
+    errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
+    assert not errors
+    assert nb.cells[0].source.startswith("# ") and "UR5" in nb.cells[0].source.splitlines()[0]
+    if section == "intrinsic_dimension":
+        res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "intrinsic_dim.json").read_text())
+        assert res["params"]["t"] == 10 and res["params"]["K"] == 30  # the papermill parameters reached the run
+        assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
+                                                 "mle_nn10", "pca90", "pca99", "twonn"}
+        pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+        assert pngs == 4
+
+
+def test_bad_parameter_fails_in_first_cell(smoke_env):
+    import papermill as pm
+
+    with pytest.raises(pm.PapermillExecutionError, match="t must be in 1…99"):
+        book.execute(["intrinsic_dimension"], ["ur5"], "smoke", parameters={"t": 0}, out_dir=smoke_env / "bad",
+                     progress=False)
+
+
+def test_unknown_section():
+    with pytest.raises(ValueError, match="section must be one of"):
+        book.execute(["interpolation_typo"], ["ur5"], "smoke")
