@@ -19,7 +19,7 @@ __all__ = ["SECTIONS", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
 # section name -> robots it runs for
-SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda")}
+SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda"), "interpolation": ("ur5", "panda")}
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,

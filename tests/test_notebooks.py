@@ -24,7 +24,8 @@ def smoke_env(tmp_path_factory):
 
 @pytest.mark.parametrize("section", list(book.SECTIONS))
 def test_notebook_executes_at_smoke(smoke_env, section):
-    params = {"baseline_samples": 20, "t": 10, "K": 30} if section == "intrinsic_dimension" else {}
+    params = {"intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
+              "interpolation": {"targets": 2, "n_alpha": 3}}[section]
     paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
     nb = nbformat.read(paths[0], as_version=4)
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
@@ -35,8 +36,13 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         assert res["params"]["t"] == 10 and res["params"]["K"] == 30  # the papermill parameters reached the run
         assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
                                                  "mle_nn10", "pca90", "pca99", "twonn"}
-        pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-        assert pngs == 4
+    pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert pngs == {"intrinsic_dimension": 4, "interpolation": 5}[section]
+    if section == "interpolation":
+        res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "interpolation.json").read_text())
+        assert res["params"]["n_alpha"] == 3 and res["params"]["targets"] == 2
+        e = res["families"]["position"]
+        assert set(e) >= {"t_bar", "lin", "sph", "rho_med", "nu_med", "tau_med", "tau_p5", "tau_rand", "delta_rel"}
 
 
 def test_bad_parameter_fails_in_first_cell(smoke_env):

@@ -70,7 +70,7 @@ class Denoiser(nn.Module):
         self.out = nn.Linear(w, dim)
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
-        mod = self.act(self.time_mlp(sinusoidal_embedding(t, self.config.emb)) + self.cond_mlp(c))
+        mod = self.act(self.time_mlp(sinusoidal_embedding(t, self.config.emb).to(x.dtype)) + self.cond_mlp(c))
         h = self.inp(x)
         for block in self.blocks:
             h = block(h, mod)

@@ -69,3 +69,39 @@ intrinsic_dimension_estimates:   # Table tab:id-full: medians over targets
     se3:               {analytic: 0, mle_nn2: 4.8, mle_nn10: 4.0, pca90: 4, pca99: 6, twonn: 7.6, score_svd: 3, score_svd_dagger: 0}
 
 score_svd_defaults: {t: 15, K: 50, targets_per_family: 15, samples_per_target: 5}   # Appendix app:discrete
+
+interpolation_errors:     # Table tab:interp-full: median [95 % CI] error of decoded paths; lin / sph
+  panda:
+    plane:             {lin: {pos_mm: [0.40, 0.35, 0.47]}, sph: {pos_mm: [0.46, 0.36, 0.54]}}
+    line:              {lin: {pos_mm: [1.10, 0.87, 1.42]}, sph: {pos_mm: [1.21, 0.91, 1.47]}}
+    position:          {lin: {pos_mm: [1.61, 1.33, 1.77]}, sph: {pos_mm: [1.57, 1.24, 1.81]}}
+    orientation:       {lin: {orn_deg: [1.18, 0.98, 1.36]}, sph: {orn_deg: [1.22, 1.00, 1.41]}}
+    plane+orientation: {lin: {pos_mm: [0.43, 0.34, 0.51], orn_deg: [0.25, 0.20, 0.30]}, sph: {pos_mm: [0.47, 0.38, 0.57], orn_deg: [0.28, 0.23, 0.34]}}
+    line+orientation:  {lin: {pos_mm: [1.29, 0.94, 1.89], orn_deg: [0.23, 0.18, 0.29]}, sph: {pos_mm: [1.32, 1.07, 1.87], orn_deg: [0.24, 0.20, 0.39]}}
+    se3:               {lin: {pos_mm: [1.66, 1.44, 1.96], orn_deg: [0.56, 0.46, 0.62]}, sph: {pos_mm: [1.64, 1.48, 2.06], orn_deg: [0.54, 0.45, 0.61]}}
+  ur5:
+    plane:             {lin: {pos_mm: [0.89, 0.65, 1.23]}, sph: {pos_mm: [0.75, 0.62, 1.08]}}
+    line:              {lin: {pos_mm: [1.60, 1.27, 2.02]}, sph: {pos_mm: [1.92, 1.53, 2.44]}}
+    position:          {lin: {pos_mm: [1.08, 0.84, 1.28]}, sph: {pos_mm: [1.20, 0.88, 1.51]}}
+    orientation:       {lin: {orn_deg: [0.34, 0.28, 0.44]}, sph: {orn_deg: [0.35, 0.29, 0.50]}}
+    plane+orientation: {lin: {pos_mm: [0.77, 0.59, 1.12], orn_deg: [0.45, 0.35, 0.52]}, sph: {pos_mm: [1.08, 0.79, 1.27], orn_deg: [0.52, 0.37, 0.61]}}
+    line+orientation:  {lin: {pos_mm: [2.41, 1.98, 3.14], orn_deg: [1.00, 0.79, 1.26]}, sph: {pos_mm: [3.24, 2.41, 4.22], orn_deg: [1.22, 0.95, 1.61]}}
+    se3:               {lin: {pos_mm: [1.61, 1.42, 1.70], orn_deg: [0.35, 0.31, 0.38]}, sph: {pos_mm: [2.30, 2.08, 2.44], orn_deg: [0.47, 0.44, 0.52]}}
+
+interpolation_sensitivity:  # Table tab:sensitivity (delta_rel as a fraction; null = not defined)
+  panda:
+    position:          {rho_med: 0.540, nu_med: 0.78, tau_med: 1.000, tau_p5: 0.999, tau_rand: 0.756, delta_rel: 0.32}
+    plane:             {rho_med: 0.244, nu_med: 1.20, tau_med: 1.000, tau_p5: 0.868, tau_rand: 0.926, delta_rel: 0.08}
+    line:              {rho_med: 0.299, nu_med: 0.90, tau_med: 0.997, tau_p5: 0.794, tau_rand: 0.845, delta_rel: 0.18}
+    orientation:       {rho_med: 0.474, nu_med: 0.71, tau_med: 0.998, tau_p5: 0.949, tau_rand: 0.756, delta_rel: 0.32}
+    plane+orientation: {rho_med: 0.169, nu_med: 0.82, tau_med: 0.995, tau_p5: 0.875, tau_rand: 0.655, delta_rel: 0.52}
+    line+orientation:  {rho_med: 0.221, nu_med: 0.78, tau_med: 0.987, tau_p5: 0.775, tau_rand: 0.655, delta_rel: 0.51}
+    se3:               {rho_med: 0.647, nu_med: 0.82, tau_med: 1.000, tau_p5: 0.998, tau_rand: 0.378, delta_rel: 1.65}
+  ur5:
+    position:          {rho_med: 0.703, nu_med: 1.05, tau_med: 1.000, tau_p5: 0.999, tau_rand: 0.707, delta_rel: 0.41}
+    plane:             {rho_med: 0.441, nu_med: 0.97, tau_med: 1.000, tau_p5: 0.988, tau_rand: 0.913, delta_rel: 0.10}
+    line:              {rho_med: 0.388, nu_med: 1.45, tau_med: 0.998, tau_p5: 0.846, tau_rand: 0.816, delta_rel: 0.22}
+    orientation:       {rho_med: 0.356, nu_med: 0.62, tau_med: 0.997, tau_p5: 0.931, tau_rand: 0.707, delta_rel: 0.41}
+    plane+orientation: {rho_med: 0.343, nu_med: 0.81, tau_med: 0.997, tau_p5: 0.830, tau_rand: 0.577, delta_rel: 0.73}
+    line+orientation:  {rho_med: 0.304, nu_med: 1.19, tau_med: 0.961, tau_p5: 0.472, tau_rand: 0.577, delta_rel: 0.66}
+    se3:               {rho_med: 0.010, nu_med: 0.03, tau_med: 0.000, tau_p5: 0.000, tau_rand: 0.000, delta_rel: null}

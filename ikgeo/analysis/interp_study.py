@@ -1,0 +1,135 @@
+"""The latent-interpolation study of one robot; writes ``results/<preset>/<robot>/interpolation.json``.
+
+Keys:
+
+* ``params``: robot, preset, t̄ grid, n_alpha, targets, percentiles, seed, checkpoint step;
+* ``families.<family>``: ``t_bar`` (chosen), ``lin`` / ``sph`` → ``pos_mm`` / ``orn_deg`` →
+  {``median``, ``ci_low``, ``ci_high``} (over every decoded configuration, 95 % bootstrap
+  CI of the median) or null where the family does not constrain it; ``rho_med``,
+  ``nu_med``, ``tau_med``, ``tau_p5``, ``tau_rand``, ``delta_rel`` (null for k = n);
+  ``by_percentile`` (lin and sph median errors per separation percentile);
+  ``sweep`` (median lin error per t̄ and percentile); ``example`` (end-effector
+  positions along one target's five decoded paths, for the task-space figure);
+  ``rho_alpha`` (median, 2.5 and 97.5 percentiles of ρ over pairs at each α).
+
+t̄ per condition ("auto"): the grid value with the lowest median straight-line error of
+the decoded paths (endpoints included), i.e. the noise level at which the inverted
+endpoints and their interpolants are best preserved.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+from scipy.stats import bootstrap
+
+from ikgeo.analysis.interpolation import PERCENTILES, diagnostics, select_pairs
+from ikgeo.constraints import FAMILY_NAMES, get_family
+
+__all__ = ["run_interpolation_study", "T_BAR_GRID"]
+
+T_BAR_GRID = (5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 99)
+
+
+def _ci(values: np.ndarray, seed: int) -> dict | None:
+    v = np.asarray(values, dtype=float).ravel()
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return None
+    if len(v) < 2 or np.all(v == v[0]):
+        return {"median": float(np.median(v)), "ci_low": float(v[0]), "ci_high": float(v[0])}
+    sub = v if len(v) <= 5000 else np.random.default_rng(seed).choice(v, 5000, replace=False)
+    res = bootstrap((sub,), np.median, confidence_level=0.95, n_resamples=1000, method="percentile",
+                    random_state=np.random.default_rng(seed))
+    return {"median": float(np.median(v)), "ci_low": float(res.confidence_interval.low),
+            "ci_high": float(res.confidence_interval.high)}
+
+
+def _primary(fam) -> str:
+    """The error the t̄ choice and the sweep figure use: position, unless the family fixes none."""
+    return "orn_deg" if not fam.position_axes else "pos_mm"
+
+
+def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21, targets: int | None = None,
+                            seed: int = 0, t_bar_grid=T_BAR_GRID, sweep_alpha: int = 11, refine: int = 0,
+                            write: bool = True, progress: bool = True) -> dict:
+    """Every number of the interpolation section for one robot (see the module docstring)."""
+    from tqdm.auto import tqdm
+
+    from ikgeo import data
+    from ikgeo.diffusion import load_model
+    from ikgeo.paths import results_dir
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    tm = load_model(robot.name, preset)
+    T = tm.schedule.T
+    if t_bar != "auto" and (isinstance(t_bar, bool) or not isinstance(t_bar, int) or not 1 <= t_bar <= T - 1):
+        raise ValueError(f"t_bar must be 'auto' or an integer in 1…{T - 1}, got {t_bar!r}")
+    if isinstance(n_alpha, bool) or not isinstance(n_alpha, int) or n_alpha < 2:
+        raise ValueError(f"n_alpha must be an integer ≥ 2, got {n_alpha!r}")
+    ev = data.build(robot, preset, "eval", progress=progress)
+    targets = targets or preset.data.eval_targets
+    rng = np.random.default_rng(seed)
+    grid = [g for g in t_bar_grid if g <= T - 1] if t_bar == "auto" else [t_bar]
+    result = {"params": {"robot": robot.name, "preset": preset.name, "t_bar": t_bar, "t_bar_grid": list(grid),
+                         "n_alpha": n_alpha, "targets": targets, "percentiles": list(PERCENTILES), "seed": seed,
+                         "refine": refine, "checkpoint_step": tm.step}, "families": {}}
+    for fam_name in tqdm(FAMILY_NAMES, desc=f"interpolation {robot.name}", disable=not progress):
+        fam = get_family(fam_name)
+        key = _primary(fam)
+        tids = [t for t in ev.family_targets(fam_name)[:targets] if len(ev.solutions_of(t)) >= 2]
+        chosen = {t: select_pairs(ev.solutions_of(t), rng=rng) for t in tids}
+        # t̄ sweep (no derivatives, coarser α grid)
+        sweep = {}
+        for tb in grid:
+            errs = np.stack([diagnostics(tm, robot, ev.constraint(t), chosen[t][0], ev.target_condition[t], tb,
+                                         n_alpha=sweep_alpha, derivatives=False, refine=refine)[key] for t in tids])
+            sweep[tb] = errs  # (targets, P, A)
+        medians = {tb: float(np.nanmedian(e)) for tb, e in sweep.items()}
+        tb = min(medians, key=medians.get) if t_bar == "auto" else t_bar
+        lin = [diagnostics(tm, robot, ev.constraint(t), chosen[t][0], ev.target_condition[t], tb, n_alpha=n_alpha,
+                           refine=refine) for t in tids]
+        sph = [diagnostics(tm, robot, ev.constraint(t), chosen[t][0], ev.target_condition[t], tb, n_alpha=n_alpha,
+                           mode="slerp", derivatives=False, refine=refine) for t in tids]
+        cat = lambda runs, k: np.stack([r[k] for r in runs])  # noqa: E731  (targets, P, A)
+        entry = {"t_bar": int(tb), "analytic_id": robot.n - fam.k}
+        for name, runs in (("lin", lin), ("sph", sph)):
+            entry[name] = {k: _ci(cat(runs, k), seed) for k in ("pos_mm", "orn_deg")}
+        rho, nu, tau = cat(lin, "rho"), cat(lin, "nu"), cat(lin, "tau")
+        entry["rho_med"], entry["nu_med"] = float(np.median(rho)), float(np.median(nu))
+        if fam.k < robot.n:
+            tau_rand = float(np.sqrt((robot.n - fam.k) / robot.n))
+            entry.update(tau_med=float(np.nanmedian(tau)), tau_p5=float(np.nanpercentile(tau, 5)), tau_rand=tau_rand)
+            entry["delta_rel"] = (entry["tau_med"] - tau_rand) / tau_rand
+        else:
+            entry.update(tau_med=None, tau_p5=None, tau_rand=0.0, delta_rel=None)
+        entry["by_percentile"] = {
+            name: {k: [None if np.isnan(cat(runs, k)[:, i]).all() else float(np.nanmedian(cat(runs, k)[:, i]))
+                       for i in range(len(PERCENTILES))] for k in ("pos_mm", "orn_deg")}
+            for name, runs in (("lin", lin), ("sph", sph))}
+        entry["sweep"] = {"metric": key, "t_bar": list(grid),
+                          "median": [[float(np.nanmedian(sweep[g][:, i])) for i in range(len(PERCENTILES))]
+                                     for g in grid],
+                          "all": medians}
+        p_path, _ = robot.fk(lin[0]["q"].reshape(-1, robot.n))
+        entry["example"] = {"target": int(tids[0]), "ee_positions": p_path.reshape(len(PERCENTILES), n_alpha, 3).tolist(),
+                            "pos_mm": lin[0]["pos_mm"].tolist()}
+        r = rho.reshape(-1, n_alpha)
+        entry["rho_alpha"] = {"median": np.median(r, 0).tolist(), "p2_5": np.percentile(r, 2.5, 0).tolist(),
+                              "p97_5": np.percentile(r, 97.5, 0).tolist()}
+        if fam_name == "se3":
+            widest = np.stack([x["q"][-1] for x in lin])  # the 100th-percentile pair of each target (targets, A, n)
+            entry["widest_paths"] = widest[:4].tolist()
+        result["families"][fam_name] = entry
+    if write:
+        out = results_dir(preset.name, robot.name) / "interpolation.json"
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_name("." + out.name + ".tmp")
+        tmp.write_text(json.dumps(result, indent=1) + "\n")
+        os.replace(tmp, out)
+    return result
