@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: test book bench clean
+.PHONY: test book bench check-book clean
 
 $(STAMP): requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,8 +22,12 @@ book: $(STAMP)
 	$(PY) -m ikgeo data --preset cpu --quiet
 	$(PY) -m ikgeo run --preset cpu
 
+check-book: $(STAMP)
+	$(PY) -m pytest -q --nbval --nbval-current-env -p no:cacheprovider book/results/
+
 bench: $(STAMP)
 	$(PY) benchmarks/bench_ik.py
+	$(PY) benchmarks/bench_train.py --robot ur5 --preset cpu
 
 clean:
 	rm -rf _build .pytest_cache

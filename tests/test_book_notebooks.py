@@ -1,0 +1,29 @@
+"""nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
+their own outputs (tables, numbers, text). CI checks the intrinsic-dimension page of each robot;
+``make check-book`` checks every page."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from ikgeo import data
+from ikgeo.paths import REPO
+
+BOOK = REPO / "book" / "results"
+CI_PAGES = ["intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb"]
+
+
+@pytest.mark.parametrize("page", CI_PAGES)
+def test_committed_page_reproduces(page, tmp_path):
+    nb = BOOK / page
+    assert nb.exists(), f"{nb} is missing: run `python -m ikgeo run` and commit book/results/"
+    robot = page.rsplit("_", 1)[1].removesuffix(".ipynb")
+    for split in data.SPLITS:  # the cpu datasets (cached after the first build)
+        data.build(robot, "cpu", split, progress=False)
+    env = {**os.environ, "IKGEO_RESULTS": str(tmp_path / "results")}
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env",
+                           "-p", "no:cacheprovider", str(nb)], cwd=REPO, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
