@@ -30,7 +30,7 @@ from ikgeo.constraints import FAMILY_NAMES, get_family
 
 __all__ = ["run_interpolation_study", "T_BAR_GRID"]
 
-T_BAR_GRID = (5, 10, 20, 30, 40, 50, 60, 70, 80, 90, 99)
+T_BAR_GRID = (5, 10, 20, 35, 50, 70, 99)
 
 
 def _ci(values: np.ndarray, seed: int) -> dict | None:
@@ -53,7 +53,7 @@ def _primary(fam) -> str:
 
 
 def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21, targets: int | None = None,
-                            seed: int = 0, t_bar_grid=T_BAR_GRID, sweep_alpha: int = 11, refine: int = 0,
+                            seed: int = 0, t_bar_grid=T_BAR_GRID, sweep_alpha: int = 7, refine: int = 0,
                             write: bool = True, progress: bool = True) -> dict:
     """Every number of the interpolation section for one robot (see the module docstring)."""
     from tqdm.auto import tqdm
