@@ -15,6 +15,7 @@ sphinx:
     - sphinxcontrib.bibtex
   config:
     bibtex_reference_style: author_year
+    nb_render_markdown_format: myst  # Markdown outputs (the paper-vs-run tables) are parsed as MyST, tables included
     numfig: true
     math_number_all: false
     mathjax3_config:
