@@ -20,11 +20,12 @@ __all__ = ["SECTIONS", "execute", "build"]
 REPO = Path(__file__).resolve().parent.parent
 # section name -> robots it runs for
 SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda"), "interpolation": ("ur5", "panda")}
+IN_BOOK = ("intrinsic_dimension",)  # sections `run` executes by default (interpolation: too slow at cpu so far)
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
             out_dir: Path | None = None, progress: bool = True) -> list[Path]:
-    """Convert and execute notebooks; returns the executed notebook paths."""
+    """Convert and execute notebooks (default: the sections in the book); returns the executed paths."""
     import jupytext
     import papermill as pm
 
@@ -32,7 +33,7 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     from ikgeo.presets import get_preset
 
     get_preset(preset)
-    sections = list(SECTIONS) if not sections else [check_choice(s, list(SECTIONS), "section") for s in sections]
+    sections = list(IN_BOOK) if not sections else [check_choice(s, list(SECTIONS), "section") for s in sections]
     out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = [(s, r) for s in sections for r in SECTIONS[s] if robots is None or r in robots]

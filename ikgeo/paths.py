@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -11,3 +12,13 @@ REPO = Path(__file__).resolve().parent.parent
 def results_dir(preset: str, robot: str) -> Path:
     """``$IKGEO_RESULTS`` or ``results/`` in the repo, then ``<preset>/<robot>``."""
     return Path(os.environ.get("IKGEO_RESULTS", REPO / "results")) / preset / robot
+
+
+def write_results(preset: str, robot: str, section: str, payload: dict) -> Path:
+    """Write ``results/<preset>/<robot>/<section>.json`` atomically (temp file + rename)."""
+    out = results_dir(preset, robot) / f"{section}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name("." + out.name + ".tmp")
+    tmp.write_text(json.dumps(payload, indent=1) + "\n")
+    os.replace(tmp, out)
+    return out

@@ -16,8 +16,6 @@ Results are written to ``results/<preset>/<robot>/intrinsic_dim.json``; keys:
 
 from __future__ import annotations
 
-import json
-import os
 import warnings
 
 import numpy as np
@@ -164,11 +162,7 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", gen)
         result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", gen)
     if write:
-        from ikgeo.paths import results_dir
+        from ikgeo.paths import write_results
 
-        out = results_dir(preset.name, robot.name) / "intrinsic_dim.json"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_name("." + out.name + ".tmp")
-        tmp.write_text(json.dumps(result, indent=1) + "\n")
-        os.replace(tmp, out)
+        write_results(preset.name, robot.name, "intrinsic_dim", result)
     return result

@@ -19,9 +19,6 @@ endpoints and their interpolants are best preserved.
 
 from __future__ import annotations
 
-import json
-import os
-
 import numpy as np
 from scipy.stats import bootstrap
 
@@ -60,7 +57,7 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
 
     from ikgeo import data
     from ikgeo.diffusion import load_model
-    from ikgeo.paths import results_dir
+    from ikgeo.paths import write_results
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
@@ -127,9 +124,5 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
             entry["widest_paths"] = widest[:4].tolist()
         result["families"][fam_name] = entry
     if write:
-        out = results_dir(preset.name, robot.name) / "interpolation.json"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_name("." + out.name + ".tmp")
-        tmp.write_text(json.dumps(result, indent=1) + "\n")
-        os.replace(tmp, out)
+        write_results(preset.name, robot.name, "interpolation", result)
     return result
