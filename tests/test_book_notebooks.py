@@ -21,8 +21,7 @@ def test_committed_page_reproduces(page, tmp_path):
     nb = BOOK / page
     assert nb.exists(), f"{nb} is missing: run `python -m ikgeo run` and commit book/results/"
     robot = page.rsplit("_", 1)[1].removesuffix(".ipynb")
-    for split in data.SPLITS:  # the cpu datasets (cached after the first build)
-        data.build(robot, "cpu", split, progress=False)
+    data.build(robot, "cpu", "eval", progress=False)  # the held-out sets the page reads (cached after the first build)
     env = {**os.environ, "IKGEO_RESULTS": str(tmp_path / "results")}
     proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env",
                            "-p", "no:cacheprovider", str(nb)], cwd=REPO, env=env, capture_output=True, text=True)
