@@ -25,3 +25,16 @@ def sigma_min(robot, q):
     if robot.spec.redundant_joint is not None:
         J = np.delete(J, robot.spec.redundant_joint, axis=2)
     return np.linalg.svd(J, compute_uv=False)[:, -1]
+
+
+def smoke_environment(root, robots):
+    """Point models, cache and results at ``root`` and train smoke models of ``robots``; returns the MonkeyPatch."""
+    from ikgeo.diffusion.train import train
+
+    mp = pytest.MonkeyPatch()
+    mp.setenv("IKGEO_MODELS", str(root / "models"))
+    mp.setenv("IKGEO_CACHE", str(root / "cache"))
+    mp.setenv("IKGEO_RESULTS", str(root / "results"))
+    for robot in robots:
+        train(robot, "smoke", device="cpu", progress=False)
+    return mp

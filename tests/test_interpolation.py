@@ -5,6 +5,7 @@ import pytest
 import torch
 
 import ikgeo
+from conftest import smoke_environment
 from ikgeo.analysis import interpolation as itp
 
 
@@ -40,13 +41,7 @@ def test_paths_hit_endpoints():
 
 @pytest.fixture(scope="module")
 def smoke_model(tmp_path_factory):
-    root = tmp_path_factory.mktemp("itp")
-    mp = pytest.MonkeyPatch()
-    mp.setenv("IKGEO_MODELS", str(root / "models"))
-    mp.setenv("IKGEO_CACHE", str(root / "cache"))
-    from ikgeo.diffusion.train import train
-
-    train("ur5", "smoke", device="cpu", progress=False)
+    mp = smoke_environment(tmp_path_factory.mktemp("itp"), ["ur5"])
     yield ikgeo.load_model("ur5", "smoke")
     mp.undo()
 
@@ -72,8 +67,8 @@ def test_diagnostics_shapes_and_ranges(smoke_model):
     ur5 = ikgeo.load_robot("ur5")
     ev = ikgeo.data.build("ur5", "smoke", "eval", progress=False)
     t = int(ev.family_targets("position")[0])
-    pairs, _ = itp.select_pairs(ev.solutions_of(t))
-    out = itp.diagnostics(smoke_model, ur5, ev.constraint(t), pairs, ev.target_condition[t], t_bar=10, n_alpha=5)
+    pos_pairs, _ = itp.select_pairs(ev.solutions_of(t))
+    out = itp.diagnostics(smoke_model, ur5, ev.constraint(t), pos_pairs, ev.target_condition[t], t_bar=10, n_alpha=5)
     for k in ("rho", "nu", "tau", "pos_mm"):
         assert out[k].shape == (5, 5)
     assert np.all((out["tau"] >= 0) & (out["tau"] <= 1 + 1e-9)) and np.all(out["rho"] >= 0)
@@ -84,6 +79,6 @@ def test_diagnostics_shapes_and_ranges(smoke_model):
         pairs, _ = itp.select_pairs(sols)
         out = itp.diagnostics(smoke_model, ur5, ev.constraint(se3), pairs, ev.target_condition[se3], 10, n_alpha=3)
         assert np.isnan(out["tau"]).all()  # k = n: no tangent space
-    out = itp.diagnostics(smoke_model, ur5, ev.constraint(t), pairs[:1] if len(sols) < 2 else pairs[:1], ev.target_condition[t],
+    out = itp.diagnostics(smoke_model, ur5, ev.constraint(t), pos_pairs[:1], ev.target_condition[t],
                           10, n_alpha=3, mode="slerp", derivatives=False)
     assert out["pos_mm"].shape == (1, 3) and "rho" not in out

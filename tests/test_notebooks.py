@@ -6,18 +6,13 @@ import nbformat
 import pytest
 
 from ikgeo import book
-from ikgeo.diffusion.train import train
+from conftest import smoke_environment
 
 
 @pytest.fixture(scope="module")
 def smoke_env(tmp_path_factory):
     root = tmp_path_factory.mktemp("nb")
-    mp = pytest.MonkeyPatch()
-    mp.setenv("IKGEO_MODELS", str(root / "models"))
-    mp.setenv("IKGEO_CACHE", str(root / "cache"))
-    mp.setenv("IKGEO_RESULTS", str(root / "results"))
-    for robot in ("ur5", "panda"):
-        train(robot, "smoke", device="cpu", progress=False)
+    mp = smoke_environment(root, ["ur5", "panda"])
     yield root
     mp.undo()
 

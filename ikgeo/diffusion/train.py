@@ -10,6 +10,7 @@ resumed ends with the same weights as one that was not (on the same machine and 
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
 import json
@@ -180,7 +181,7 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     _truncate_csv(run / "loss.csv", step)
     _truncate_csv(run / "eval.csv", step)
     T = schedule.T
-    autocast = torch.autocast("cuda", dtype=torch.bfloat16) if (bf16 and dev.type == "cuda") else _null()
+    autocast = torch.autocast("cuda", dtype=torch.bfloat16) if (bf16 and dev.type == "cuda") else contextlib.nullcontext()
 
     def save_state():
         _atomic_torch_save({"identity": identity, "model": model.state_dict(), "ema": ema.state_dict(),
@@ -247,14 +248,6 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
         loss_f.close()
         bar.close()
     return run
-
-
-class _null:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
 
 
 def _truncate_csv(path: Path, step: int) -> None:
