@@ -1,4 +1,4 @@
-"""Command line: ``python -m ikgeo {families,book} ...`` (see ``--help`` of each)."""
+"""Command line: ``python -m ikgeo {families,data,train,samples,ablation,run,book} ...`` (see ``--help`` of each)."""
 
 from __future__ import annotations
 
@@ -121,6 +121,29 @@ def _samples(args) -> int:
     return 0
 
 
+def _ablation(args) -> int:
+    """Run the training-set-size sweep (cached cells) and write size_ablation.json per robot."""
+    import json
+    import time
+
+    from ikgeo.analysis import size_ablation as sa
+    from ikgeo.constraints import FAMILY_NAMES
+
+    robots = ["ur5", "panda"] if args.robot == "all" else [args.robot]
+    families = FAMILY_NAMES if args.family == "all" else [args.family]
+    todo = sa.cells(robots, args.preset, families, args.sizes)
+    slurm = json.loads(args.slurm_params) if args.slurm_params else None
+    t0 = time.perf_counter()
+    sa.run_sweep(todo, executor=args.executor, jobs=args.jobs, progress=not args.quiet, slurm_params=slurm,
+                 slurm_folder=args.slurm_folder)
+    print(f"{len(todo)} cells finished in {time.perf_counter() - t0:.0f} s (cells already cached count as 0)")
+    if args.family == "all" and not args.sizes:
+        for r in robots:
+            sa.collect(r, args.preset)
+            print(f"written {results_dir(args.preset, r) / 'size_ablation.json'}")
+    return 0
+
+
 def _positive_int(text: str) -> int:
     try:
         value = int(text)
@@ -206,6 +229,29 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
     sm.add_argument("--quiet", action="store_true", help="no progress bars")
     sm.set_defaults(func=_samples)
+    ab = sub.add_parser(
+        "ablation", help="training-set-size ablation: per-family models against N (cached, resumable)",
+        description="Train one per-family model for every (robot, family, N) cell of the preset's N grid on N "
+                    "configurations of that family, and measure its samples on the family's held-out targets. "
+                    "Each cell is cached under $IKGEO_CACHE/ablation (finished cells are skipped, a killed cell "
+                    "resumes from its checkpoint). With every family and the preset's grid, writes "
+                    "results/<preset>/<robot>/size_ablation.json. Slurm example: python -m ikgeo ablation "
+                    "--preset paper --executor slurm --slurm-params '{\"slurm_partition\": \"gpu\", "
+                    "\"gpus_per_node\": 1, \"timeout_min\": 1440}'")
+    ab.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
+    ab.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="robot(s) (default: all)")
+    ab.add_argument("--family", choices=["all", *__import__("ikgeo.constraints").constraints.FAMILY_NAMES],
+                    default="all", help="one family only (default: all)")
+    ab.add_argument("--sizes", type=_positive_int, nargs="+", default=None,
+                    help="N values to run instead of the preset's grid (no results file is written)")
+    ab.add_argument("--executor", choices=["local", "slurm"], default="local",
+                    help="local: parallel processes on this machine; slurm: one submitit job per cell")
+    ab.add_argument("--jobs", type=_positive_int, default=2, help="local processes (default 2, one thread each)")
+    ab.add_argument("--slurm-params", default=None, metavar="JSON",
+                    help="submitit executor parameters as JSON (default: timeout_min 1440)")
+    ab.add_argument("--slurm-folder", default="slurm_logs", help="submitit log folder (default slurm_logs)")
+    ab.add_argument("--quiet", action="store_true", help="no progress bar")
+    ab.set_defaults(func=_ablation)
     run = sub.add_parser(
         "run", help="execute the book's notebooks (papermill) and build the book",
         description="Convert notebooks/<section>.md with jupytext, execute each with papermill for each robot into "

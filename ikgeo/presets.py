@@ -15,7 +15,8 @@ from ikgeo.diffusion.model import ModelConfig
 from ikgeo.diffusion.schedule import Schedule
 from ikgeo.diffusion.train import TrainConfig
 
-__all__ = ["FamilySampling", "DataPreset", "Preset", "PRESETS", "get_preset", "content_hash"]
+__all__ = ["FamilySampling", "DataPreset", "Preset", "PRESETS", "get_preset", "content_hash", "AblationSettings",
+           "ABLATIONS"]
 
 
 @dataclass(frozen=True)
@@ -128,6 +129,35 @@ PRESETS: dict[str, Preset] = {
                         "learning rate (CPU)"),
     "paper": Preset("paper", PAPER_DATA, ModelConfig(), TrainConfig(),
                     notes="the paper's exact sizes and hyperparameters, for a GPU"),
+}
+
+
+@dataclass(frozen=True)
+class AblationSettings:
+    """The training-set-size ablation at one preset (paper Appendix ``app:samples``).
+
+    ``sizes``: the N grid (training configurations per per-family model); ``model`` /
+    ``train``: every per-family model's network and optimisation; ``samples_per_target``:
+    DDIM samples per held-out target of the family for the error medians.
+    """
+
+    sizes: tuple[int, ...]
+    model: ModelConfig
+    train: TrainConfig
+    samples_per_target: int = 10
+    seed: int = 0
+
+
+# paper: N from 500 to 40,000 (the intermediate grid points are not stated; ours are
+# log-spaced), the joint model's architecture and optimisation (Appendix app:samples)
+ABLATIONS: dict[str, AblationSettings] = {
+    "smoke": AblationSettings(sizes=(20, 60), model=SMOKE_MODEL, train=SMOKE_TRAIN, samples_per_target=2),
+    "cpu": AblationSettings(sizes=(500, 2_000, 8_000, 40_000), model=ModelConfig(width=128, depth=3, expansion=2, emb=128),
+                            train=TrainConfig(steps=3_000, batch=256, lr=1e-3, lr_schedule="cosine", lr_warmup=200,
+                                              lr_final_frac=0.05, ema_warmup=200, ema_decay=0.999,
+                                              checkpoint_every=1_000, log_every=100)),
+    "paper": AblationSettings(sizes=(500, 1_000, 2_500, 5_000, 10_000, 20_000, 40_000), model=ModelConfig(),
+                              train=TrainConfig()),
 }
 
 

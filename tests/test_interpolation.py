@@ -82,3 +82,18 @@ def test_diagnostics_shapes_and_ranges(smoke_model):
     out = itp.diagnostics(smoke_model, ur5, ev.constraint(t), pos_pairs[:1], ev.target_condition[t],
                           10, n_alpha=3, mode="slerp", derivatives=False)
     assert out["pos_mm"].shape == (1, 3) and "rho" not in out
+
+
+def test_diagnostics_batched_over_targets_equals_one_by_one(smoke_model):
+    ur5 = ikgeo.load_robot("ur5")
+    ev = ikgeo.data.build("ur5", "smoke", "eval", progress=False)
+    tids = [int(t) for t in ev.family_targets("line")[:3]]
+    pairs = np.stack([itp.select_pairs(ev.solutions_of(t))[0] for t in tids])
+    cons = [ev.constraint(t) for t in tids]
+    batched = itp.diagnostics(smoke_model, ur5, cons, pairs, ev.target_condition[tids], 10, n_alpha=4, chunk=7)
+    for g, t in enumerate(tids):
+        one = itp.diagnostics(smoke_model, ur5, cons[g], pairs[g], ev.target_condition[t], 10, n_alpha=4)
+        for k in ("q", "pos_mm", "rho", "tau"):
+            np.testing.assert_allclose(batched[k][g], one[k], rtol=1e-3, atol=1e-4)  # float32, other batch sizes
+    with pytest.raises(ValueError, match="pairs must be"):
+        itp.diagnostics(smoke_model, ur5, cons, pairs[:2], ev.target_condition[tids], 10, n_alpha=4)

@@ -81,23 +81,20 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
         key = _primary(fam)
         tids = [t for t in ev.family_targets(fam_name)[:targets] if len(ev.solutions_of(t)) >= 2]
         chosen = {t: select_pairs(ev.solutions_of(t), rng=rng) for t in tids}
-        # t̄ sweep (no derivatives, coarser α grid)
-        sweep = {}
-        for tb in grid:
-            errs = np.stack([diagnostics(tm, robot, ev.constraint(t), chosen[t][0], ev.target_condition[t], tb,
-                                         n_alpha=sweep_alpha, derivatives=False, refine=refine)[key] for t in tids])
-            sweep[tb] = errs  # (targets, P, A)
+        constraints = [ev.constraint(t) for t in tids]
+        pairs = np.stack([chosen[t][0] for t in tids])  # (G,P,2,n)
+        conds = ev.target_condition[tids]  # (G,15)
+        run = lambda tb, **kw: diagnostics(tm, robot, constraints, pairs, conds, tb, refine=refine, **kw)  # noqa: E731
+        # t̄ sweep (no derivatives, coarser α grid), all targets of the family in one batch per t̄
+        sweep = {tb: run(tb, n_alpha=sweep_alpha, derivatives=False)[key] for tb in grid}  # (G,P,A)
         medians = {tb: float(np.nanmedian(e)) for tb, e in sweep.items()}
         tb = min(medians, key=medians.get) if t_bar == "auto" else t_bar
-        lin = [diagnostics(tm, robot, ev.constraint(t), chosen[t][0], ev.target_condition[t], tb, n_alpha=n_alpha,
-                           refine=refine) for t in tids]
-        sph = [diagnostics(tm, robot, ev.constraint(t), chosen[t][0], ev.target_condition[t], tb, n_alpha=n_alpha,
-                           mode="slerp", derivatives=False, refine=refine) for t in tids]
-        cat = lambda runs, k: np.stack([r[k] for r in runs])  # noqa: E731  (targets, P, A)
+        lin = run(tb, n_alpha=n_alpha)
+        sph = run(tb, n_alpha=n_alpha, mode="slerp", derivatives=False)
         entry = {"t_bar": int(tb), "analytic_id": robot.n - fam.k}
         for name, runs in (("lin", lin), ("sph", sph)):
-            entry[name] = {k: _ci(cat(runs, k), seed) for k in ("pos_mm", "orn_deg")}
-        rho, nu, tau = cat(lin, "rho"), cat(lin, "nu"), cat(lin, "tau")
+            entry[name] = {k: _ci(runs[k], seed) for k in ("pos_mm", "orn_deg")}
+        rho, nu, tau = lin["rho"], lin["nu"], lin["tau"]
         entry["rho_med"], entry["nu_med"] = float(np.median(rho)), float(np.median(nu))
         if fam.k < robot.n:
             tau_rand = float(np.sqrt((robot.n - fam.k) / robot.n))
@@ -106,21 +103,21 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
         else:
             entry.update(tau_med=None, tau_p5=None, tau_rand=0.0, delta_rel=None)
         entry["by_percentile"] = {
-            name: {k: [None if np.isnan(cat(runs, k)[:, i]).all() else float(np.nanmedian(cat(runs, k)[:, i]))
+            name: {k: [None if np.isnan(runs[k][:, i]).all() else float(np.nanmedian(runs[k][:, i]))
                        for i in range(len(PERCENTILES))] for k in ("pos_mm", "orn_deg")}
             for name, runs in (("lin", lin), ("sph", sph))}
         entry["sweep"] = {"metric": key, "t_bar": list(grid),
                           "median": [[float(np.nanmedian(sweep[g][:, i])) for i in range(len(PERCENTILES))]
                                      for g in grid],
                           "all": medians}
-        p_path, _ = robot.fk(lin[0]["q"].reshape(-1, robot.n))
+        p_path, _ = robot.fk(lin["q"][0].reshape(-1, robot.n))
         entry["example"] = {"target": int(tids[0]), "ee_positions": p_path.reshape(len(PERCENTILES), n_alpha, 3).tolist(),
-                            "pos_mm": lin[0]["pos_mm"].tolist()}
+                            "pos_mm": lin["pos_mm"][0].tolist()}
         r = rho.reshape(-1, n_alpha)
         entry["rho_alpha"] = {"median": np.median(r, 0).tolist(), "p2_5": np.percentile(r, 2.5, 0).tolist(),
                               "p97_5": np.percentile(r, 97.5, 0).tolist()}
         if fam_name == "se3":
-            widest = np.stack([x["q"][-1] for x in lin])  # the 100th-percentile pair of each target (targets, A, n)
+            widest = lin["q"][:, -1]  # the 100th-percentile pair of each target (targets, A, n)
             entry["widest_paths"] = widest[:4].tolist()
         result["families"][fam_name] = entry
     if write:

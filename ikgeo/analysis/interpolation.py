@@ -84,49 +84,75 @@ def directional_derivative(tm, x: torch.Tensor, v: torch.Tensor, c: torch.Tensor
     return jvp(lambda z: decode_paths(tm, z, c, t_bar), (x,), (v,))
 
 
+def _chunked(fn, *arrays, chunk: int):
+    """fn applied to row chunks of equally long tensors, outputs concatenated (bounds peak memory)."""
+    outs = [fn(*(a[i:i + chunk] for a in arrays)) for i in range(0, arrays[0].shape[0], chunk)]
+    if isinstance(outs[0], tuple):
+        return tuple(torch.cat(parts) for parts in zip(*outs))
+    return torch.cat(outs)
+
+
 @torch.no_grad()
-def _invert(tm, q: np.ndarray, c: torch.Tensor, t_bar: int, refine: int) -> torch.Tensor:
-    return invert(tm.denoiser, tm.schedule, tm.normalizer.encode(q), c, t_bar, refine=refine)
+def _invert(tm, q: np.ndarray, c: torch.Tensor, t_bar: int, refine: int, chunk: int) -> torch.Tensor:
+    return _chunked(lambda x, cc: invert(tm.denoiser, tm.schedule, x, cc, t_bar, refine=refine),
+                    tm.normalizer.encode(q), c, chunk=chunk)
 
 
-def diagnostics(tm, robot, constraint: Constraint, pairs: np.ndarray, condition: np.ndarray, t_bar: int,
-                n_alpha: int = 21, mode: str = "lin", refine: int = 0, derivatives: bool = True) -> dict:
-    """Decode the interpolation of every pair (P,2,n) of one target at t̄ and measure it.
+def diagnostics(tm, robot, constraint, pairs: np.ndarray, condition: np.ndarray, t_bar: int,
+                n_alpha: int = 21, mode: str = "lin", refine: int = 0, derivatives: bool = True,
+                chunk: int = 4096) -> dict:
+    """Decode the interpolation of every endpoint pair and measure it; batched over targets.
 
-    Returns arrays over (P,A): ``q`` (P,A,n), ``pos_mm``, ``orn_deg``, and with
-    ``derivatives`` (straight line only) ``rho``, ``nu``, ``tau`` (NaN where k = n).
+    One target: ``constraint`` a :class:`Constraint`, ``pairs`` (P,2,n) rad, ``condition``
+    (15,); returns arrays over (P,A). Several targets at once: a list of G constraints,
+    pairs (G,P,2,n), conditions (G,15); returns arrays over (G,P,A). All network passes
+    (inversion, decode, jvp) run on the G·P·A rows together in chunks of ``chunk`` rows.
+
+    Keys: ``q`` (…,A,n) rad, ``pos_mm``, ``orn_deg``, and with ``derivatives`` (straight
+    line only) ``rho`` (rad per latent unit), ``nu`` (rad per unit α), ``tau`` (NaN where k = n).
     """
-    P, _, n = pairs.shape
-    c = torch.as_tensor(np.repeat(np.asarray(condition)[None], P, axis=0), dtype=torch.float32)
-    xa = _invert(tm, pairs[:, 0], c, t_bar, refine)
-    xb = _invert(tm, pairs[:, 1], c, t_bar, refine)
-    alphas = torch.linspace(0.0, 1.0, n_alpha)
-    x = latent_paths(xa, xb, alphas, mode)  # (P,A,d)
-    cc = c[:, None].expand(P, n_alpha, c.shape[-1]).reshape(P * n_alpha, -1)
-    flat = x.reshape(P * n_alpha, -1)
+    single = isinstance(constraint, Constraint)
+    constraints = [constraint] if single else list(constraint)
+    pairs = np.asarray(pairs)[None] if single else np.asarray(pairs)
+    conds = np.asarray(condition, dtype=float).reshape(len(constraints), -1)
+    if pairs.ndim != 4 or pairs.shape[0] != len(constraints) or pairs.shape[2] != 2:
+        raise ValueError(f"pairs must be (P,2,n) for one constraint or (G,P,2,n) for G constraints, "
+                         f"got {pairs.shape} for {len(constraints)} constraint(s)")
+    if derivatives and mode != "lin":
+        raise ValueError("derivatives are defined along the straight path (mode='lin')")
+    G, P, _, n = pairs.shape
+    A = n_alpha
+    c = torch.as_tensor(np.repeat(conds, P, axis=0), dtype=torch.float32)  # (G·P,15)
+    xa = _invert(tm, pairs[:, :, 0].reshape(G * P, n), c, t_bar, refine, chunk)
+    xb = _invert(tm, pairs[:, :, 1].reshape(G * P, n), c, t_bar, refine, chunk)
+    alphas = torch.linspace(0.0, 1.0, A)
+    flat = latent_paths(xa, xb, alphas, mode).reshape(G * P * A, -1)
+    cc = c[:, None].expand(G * P, A, c.shape[-1]).reshape(G * P * A, -1)
     out = {}
     if derivatives:
-        if mode != "lin":
-            raise ValueError("derivatives are defined along the straight path (mode='lin')")
         delta = xb - xa
         vhat = delta / delta.norm(dim=-1, keepdim=True).clamp_min(1e-12)
-        q_t, u_t = directional_derivative(tm, flat, vhat[:, None].expand(P, n_alpha, -1).reshape(P * n_alpha, -1),
-                                          cc, t_bar)
+        v = vhat[:, None].expand(G * P, A, -1).reshape(G * P * A, -1)
+        q_t, u_t = _chunked(lambda x, vv, ci: directional_derivative(tm, x, vv, ci, t_bar), flat, v, cc, chunk=chunk)
         q = q_t.detach().double().numpy()
         u = u_t.detach().double().numpy()
         rho = np.linalg.norm(u, axis=1)
-        nu = rho * np.repeat(delta.norm(dim=-1).double().numpy(), n_alpha)
-        qw = robot.wrap(q)
-        if constraint.k < robot.n:
-            Pi = constraint.tangent_projector(robot, qw)
-            tau = np.linalg.norm(np.einsum("bij,bj->bi", Pi, u), axis=1) / np.maximum(rho, 1e-300)
-        else:
-            tau = np.full(len(q), np.nan)
-        out.update(rho=rho.reshape(P, n_alpha), nu=nu.reshape(P, n_alpha), tau=tau.reshape(P, n_alpha))
+        out["rho"] = rho.reshape(G, P, A)
+        out["nu"] = (rho * np.repeat(delta.norm(dim=-1).double().numpy(), A)).reshape(G, P, A)
     else:
         with torch.no_grad():
-            q = decode_paths(tm, flat, cc, t_bar).double().numpy()
-        qw = robot.wrap(q)
-    pos, orn = constraint.errors(robot, qw)
-    out.update(q=qw.reshape(P, n_alpha, n), pos_mm=pos.reshape(P, n_alpha), orn_deg=orn.reshape(P, n_alpha))
-    return out
+            q = _chunked(lambda x, ci: decode_paths(tm, x, ci, t_bar), flat, cc, chunk=chunk).double().numpy()
+    qw = robot.wrap(q).reshape(G, P * A, n)
+    pos = np.empty((G, P * A))
+    orn = np.empty((G, P * A))
+    tau = np.full((G, P * A), np.nan)
+    for g, con in enumerate(constraints):  # cheap NumPy per target; each call is vectorised over P·A
+        pos[g], orn[g] = con.errors(robot, qw[g])
+        if derivatives and con.k < robot.n:
+            ug = u.reshape(G, P * A, n)[g]
+            Pi = con.tangent_projector(robot, qw[g])
+            tau[g] = np.linalg.norm(np.einsum("bij,bj->bi", Pi, ug), axis=1) / np.maximum(rho.reshape(G, -1)[g], 1e-300)
+    if derivatives:
+        out["tau"] = tau.reshape(G, P, A)
+    out.update(q=qw.reshape(G, P, A, n), pos_mm=pos.reshape(G, P, A), orn_deg=orn.reshape(G, P, A))
+    return {k: v[0] for k, v in out.items()} if single else out

@@ -27,7 +27,7 @@ from tqdm.auto import tqdm
 
 from ikgeo.constraints import FAMILY_NAMES
 from ikgeo.diffusion.encoding import Normalizer
-from ikgeo.diffusion.model import Denoiser
+from ikgeo.diffusion.model import Denoiser, ModelConfig
 from ikgeo.diffusion.schedule import Schedule
 
 __all__ = ["TrainConfig", "train", "model_dir", "resolve_device", "StratifiedSampler"]
@@ -125,13 +125,20 @@ def _machine() -> str:
 
 
 def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", steps: int | None = None,
-          out_dir: Path | None = None, progress: bool = True, bf16: bool = False) -> Path:
+          out_dir: Path | None = None, progress: bool = True, bf16: bool = False, dataset=None,
+          model_config: ModelConfig | None = None, train_config: TrainConfig | None = None,
+          identity_extra: dict | None = None) -> Path:
     """Train the denoiser of ``robot`` at ``preset``; returns the run directory.
 
     Writes (atomically) ``resume.pt`` (full state) every ``checkpoint_every`` steps and at
     the end, ``ema.pt`` (EMA weights, normaliser, preset — what :func:`ikgeo.load_model`
     reads) and ``meta.json``; appends ``loss.csv`` (and ``eval.csv`` when
     ``eval_every`` > 0). ``steps`` overrides the preset's total step count.
+
+    Other experiments (the size ablation) train on a ``dataset`` of their own (anything
+    with ``q`` (N,n) rad, ``condition`` (N,15) and ``family`` (N,) arrays) with their own
+    ``model_config`` / ``train_config``; ``identity_extra`` names the run so ``resume``
+    refuses a checkpoint of another one.
     """
     from ikgeo import data as data_mod
     from ikgeo.presets import content_hash, get_preset
@@ -139,7 +146,8 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
-    cfg: TrainConfig = preset.train
+    cfg: TrainConfig = train_config or preset.train
+    mcfg: ModelConfig = model_config or preset.model
     if steps is not None:
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
             raise ValueError(f"steps must be a positive integer, got {steps!r}")
@@ -147,14 +155,14 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     dev = resolve_device(device)
     run = Path(out_dir) if out_dir else model_dir(robot.name, preset.name)
     run.mkdir(parents=True, exist_ok=True)
-    ds = data_mod.build(robot, preset, "train", progress=progress)
+    ds = dataset if dataset is not None else data_mod.build(robot, preset, "train", progress=progress)
     normalizer = Normalizer.fit(ds.q)
     x_all = normalizer.encode(ds.q).to(dev)
     c_all = torch.as_tensor(ds.condition, dtype=torch.float32, device=dev)
     schedule = Schedule(**asdict(preset.diffusion))
 
     torch.manual_seed(preset.seed)  # parameter initialisation
-    model = Denoiser(2 * robot.n, 15, preset.model).to(dev)
+    model = Denoiser(2 * robot.n, 15, mcfg).to(dev)
     ema = copy.deepcopy(model).requires_grad_(False)
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     gen = torch.Generator(device="cpu").manual_seed(preset.seed + 1)
@@ -162,7 +170,7 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     step, wall = 0, 0.0
     state_path = run / "resume.pt"
     identity = {"robot": robot.name, "preset": preset.name, "preset_hash": content_hash(preset),
-                "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed)}
+                "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed), **(identity_extra or {})}
     if resume and state_path.exists():
         st = torch.load(state_path, map_location=dev, weights_only=False)
         if st["identity"] != identity:
@@ -190,10 +198,10 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
 
     def save_ema():
         _atomic_torch_save({"identity": identity, "state_dict": {k: v.cpu() for k, v in ema.state_dict().items()},
-                            "normalizer": normalizer.state(), "model_config": asdict(preset.model),
+                            "normalizer": normalizer.state(), "model_config": asdict(mcfg),
                             "diffusion": asdict(preset.diffusion), "dim": 2 * robot.n, "step": step}, run / "ema.pt")
         meta = {**identity, "steps": step, "wall_seconds": round(wall, 1), "machine": _machine(),
-                "train_config": asdict(cfg), "model_config": asdict(preset.model),
+                "train_config": asdict(cfg), "model_config": asdict(mcfg),
                 "parameters": sum(p.numel() for p in model.parameters()), "ema_sha256": _sha256(run / "ema.pt")}
         tmp = run / ".meta.json.tmp"
         tmp.write_text(json.dumps(meta, indent=2) + "\n")

@@ -1,0 +1,219 @@
+"""Training-set-size ablation (paper Appendix ``app:samples``): per-family models against N.
+
+Every (robot, family, N) *cell* trains one denoiser on N configurations of one family,
+drawn without replacement (seeded) from that family's rows of the training set, and
+measures its DDIM samples on the family's held-out targets with the same procedure as the
+jointly-trained model (median position mm and orientation degrees over all samples,
+``ikgeo.diffusion.evaluate``). A cell lives in
+``<cache>/ablation/<preset>/<robot>/<family>-N<N>-<key>/``: ``resume.pt`` while it
+trains (a killed cell resumes from its last checkpoint), ``result.json`` when it is done
+(a finished cell is skipped). ``key`` hashes the ablation settings, so changed settings
+never reuse a stale cell.
+
+:func:`collect` gathers the cells of one robot into ``results/<preset>/<robot>/size_ablation.json``:
+
+* ``params``: robot, preset, sizes, model and training settings, samples per target, seed;
+* ``families.<family>``: ``analytic_id``, ``k``, ``sizes`` (list of N), ``pos_mm`` and
+  ``orn_deg`` (lists over N; null where the family does not fix it), ``wall_s`` (per cell),
+  ``joint`` (``pos_mm``/``orn_deg`` of the jointly-trained model on the same targets, from
+  ``samples.json``; null when that file is missing).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ikgeo._checks import check_choice
+from ikgeo.constraints import FAMILY_NAMES, Constraint, get_family
+
+__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "cell_dir", "EXECUTORS"]
+
+EXECUTORS = ("local", "slurm")
+
+
+class Cell(NamedTuple):
+    """One per-family model of the sweep."""
+
+    robot: str
+    family: str
+    size: int
+    preset: str
+
+
+def _settings(preset_name: str):
+    from ikgeo.presets import ABLATIONS, content_hash, get_preset
+
+    preset = get_preset(preset_name)
+    return preset, ABLATIONS[preset.name], content_hash(ABLATIONS[preset.name])
+
+
+def cell_dir(cell: Cell) -> Path:
+    """Where a cell's checkpoint and result live (under ``$IKGEO_CACHE``, default ``.cache/ikgeo``)."""
+    from ikgeo.data import cache_dir
+
+    _, _, key = _settings(cell.preset)
+    return cache_dir() / "ablation" / cell.preset / cell.robot / f"{cell.family}-N{cell.size}-{key}"
+
+
+def cells(robots, preset: str = "cpu", families=FAMILY_NAMES, sizes=None) -> list[Cell]:
+    """Every cell of the sweep, largest N first (the slowest cells start early)."""
+    from ikgeo.robots import ROBOTS
+
+    _, abl, _ = _settings(preset)
+    sizes = tuple(sizes or abl.sizes)
+    for s in sizes:
+        if isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 1:
+            raise ValueError(f"sizes must be positive integers, got {s!r}")
+    robots = [check_choice(r, list(ROBOTS), "robot") for r in robots]
+    families = [check_choice(f, list(FAMILY_NAMES), "family") for f in families]
+    return [Cell(r, f, int(n), preset) for n in sorted(sizes, reverse=True) for r in robots for f in families]
+
+
+def _subset(ds, family: str, size: int, seed: int):
+    """The rows of one family, N of them drawn without replacement (seeded)."""
+    from types import SimpleNamespace
+
+    rows = np.flatnonzero(ds.family == FAMILY_NAMES.index(family))
+    if size > len(rows):
+        raise ValueError(f"size N={size} exceeds the {len(rows)} training configurations of {family!r}")
+    pick = np.sort(np.random.default_rng([seed, FAMILY_NAMES.index(family), size]).choice(rows, size, replace=False))
+    return SimpleNamespace(q=ds.q[pick], condition=ds.condition[pick], family=ds.family[pick])
+
+
+def _write_json(path: Path, obj) -> None:
+    tmp = path.with_name("." + path.name + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=1) + "\n")
+    os.replace(tmp, path)
+
+
+def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dict:
+    """Train and evaluate one cell (or read its finished result); returns the result dict."""
+    import time
+
+    import torch
+
+    from ikgeo import data
+    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion.evaluate import sample_targets
+    from ikgeo.diffusion.train import train
+    from ikgeo.robots import load_robot
+
+    cell = Cell(*cell)
+    out = cell_dir(cell)
+    done = out / "result.json"
+    if done.exists():
+        return json.loads(done.read_text())
+    if threads:
+        torch.set_num_threads(threads)
+    preset, abl, key = _settings(cell.preset)
+    robot = load_robot(cell.robot)
+    t0 = time.perf_counter()
+    ds = _subset(data.build(robot, preset, "train", progress=False), cell.family, cell.size, abl.seed)
+    out.mkdir(parents=True, exist_ok=True)
+    train(robot, preset, resume=True, device="cpu", out_dir=out, progress=progress, dataset=ds,
+          model_config=abl.model, train_config=abl.train,
+          identity_extra={"ablation": key, "family": cell.family, "size": cell.size})
+    tm = load_model(robot, preset, path=out / "ema.pt")
+    ev = data.build(robot, preset, "eval", progress=False)
+    tids = ev.family_targets(cell.family)
+    q = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], abl.samples_per_target,
+                       abl.seed)
+    pos, orn = [], []
+    for t, qt in zip(tids, q):
+        p_err, o_err = Constraint(cell.family, ev.target_p[t], ev.target_R[t]).errors(robot, robot.wrap(qt))
+        pos.append(p_err)
+        orn.append(o_err)
+    pos, orn = np.concatenate(pos), np.concatenate(orn)
+    result = {"robot": cell.robot, "family": cell.family, "size": cell.size, "preset": cell.preset, "key": key,
+              "pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
+              "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
+              "samples": int(len(pos)), "targets": int(len(tids)), "steps": abl.train.steps,
+              "wall_s": round(time.perf_counter() - t0, 1)}
+    _write_json(done, result)
+    (out / "resume.pt").unlink(missing_ok=True)  # the finished cell needs only ema.pt and result.json
+    return result
+
+
+def run_sweep(todo: list[Cell], executor: str = "local", jobs: int = 2, progress: bool = True,
+              slurm_folder: str | Path = "slurm_logs", slurm_params: dict | None = None) -> list[dict]:
+    """Run every unfinished cell; finished ones are read back. Returns the results in ``todo`` order.
+
+    ``local``: ``jobs`` processes on this machine (one torch thread each). ``slurm``: one
+    submitit job per cell (``slurm_params`` go to ``executor.update_parameters``, e.g.
+    ``{"slurm_partition": "gpu", "timeout_min": 600, "gpus_per_node": 1}``).
+    """
+    from tqdm.auto import tqdm
+
+    check_choice(executor, list(EXECUTORS), "executor")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    results: dict[Cell, dict] = {}
+    pending = []
+    for c in todo:
+        f = cell_dir(c) / "result.json"
+        if f.exists():
+            results[c] = json.loads(f.read_text())
+        else:
+            pending.append(c)
+    bar = tqdm(total=len(todo), initial=len(results), desc="size ablation", unit="cell", disable=not progress)
+    if executor == "slurm":
+        import submitit
+
+        ex = submitit.AutoExecutor(folder=str(slurm_folder))
+        ex.update_parameters(**(slurm_params or {"timeout_min": 24 * 60}))
+        futures = {ex.submit(run_cell, c, None): c for c in pending}
+        for fut, c in futures.items():
+            results[c] = fut.result()
+            bar.set_postfix_str(repr(c))
+            bar.update(1)
+    else:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from multiprocessing import get_context
+
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("spawn")) as pool:
+            futures = {pool.submit(run_cell, c, 1): c for c in pending}
+            for fut in as_completed(futures):
+                c = futures[fut]
+                results[c] = fut.result()
+                bar.set_postfix_str(f"{c.robot} {c.family} N={c.size}: {results[c]['wall_s']:.0f}s")
+                bar.update(1)
+    bar.close()
+    return [results[c] for c in todo]
+
+
+def collect(robot: str, preset: str = "cpu", write: bool = True) -> dict:
+    """Gather the finished cells of ``robot`` into the section's results (see the module docstring)."""
+    from ikgeo.paths import results_dir, write_results
+    from ikgeo.robots import load_robot
+
+    rob = load_robot(robot)
+    _, abl, key = _settings(preset)
+    samples_file = results_dir(preset, rob.name) / "samples.json"
+    joint = json.loads(samples_file.read_text())["families"] if samples_file.exists() else None
+    fams = {}
+    for fam in FAMILY_NAMES:
+        rows = []
+        for n in sorted(abl.sizes):
+            f = cell_dir(Cell(rob.name, fam, n, preset)) / "result.json"
+            if not f.exists():
+                raise FileNotFoundError(f"cell {rob.name} {fam} N={n} has not run; run: "
+                                        f"python -m ikgeo ablation --preset {preset} --robot {rob.name}")
+            rows.append(json.loads(f.read_text()))
+        k = get_family(fam).k
+        fams[fam] = {"analytic_id": rob.n - k, "k": k, "sizes": [r["size"] for r in rows],
+                     "pos_mm": [r["pos_mm"] for r in rows], "orn_deg": [r["orn_deg"] for r in rows],
+                     "wall_s": [r["wall_s"] for r in rows],
+                     "joint": None if joint is None else {m: joint[fam].get(m) for m in ("pos_mm", "orn_deg")}}
+    result = {"params": {"robot": rob.name, "preset": preset, "key": key, "sizes": list(sorted(abl.sizes)),
+                         "model": asdict(abl.model), "train": asdict(abl.train),
+                         "samples_per_target": abl.samples_per_target, "seed": abl.seed},
+              "families": fams}
+    if write:
+        write_results(preset, rob.name, "size_ablation", result)
+    return result
