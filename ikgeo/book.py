@@ -19,7 +19,8 @@ __all__ = ["SECTIONS", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
 # section name -> robots it runs for
-SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda"), "interpolation": ("ur5", "panda")}
+SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda"), "interpolation": ("ur5", "panda"),
+                                        "size_ablation": ("ur5", "panda")}
 IN_BOOK = ("intrinsic_dimension",)  # sections `run` executes by default (interpolation: too slow at cpu so far)
 
 

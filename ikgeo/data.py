@@ -51,7 +51,7 @@ from ikgeo.robots import load_robot
 __all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy"]
 
 SPLITS = ("train", "eval")
-DATA_VERSION = 3  # bump when the generating code changes what it produces
+DATA_VERSION = 4  # bump when the generating code changes what it produces
 _REPO = Path(__file__).resolve().parent.parent
 
 
@@ -289,6 +289,12 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
         for _ in range(rounds):
             qp, qR, owner = _sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
             Qn, tn = _solve(robot, qp, qR, owner, data.chunk_queries)
+            if cap is not None:
+                # new rows in random order: the cap then keeps a uniform subset of each target's solutions,
+                # not the first queries of a grid (which would cover only one end of the Line+Orientation
+                # line). The uncapped eval split keeps every solution and needs no shuffle.
+                perm = rng.permutation(len(tn))
+                Qn, tn = Qn[perm], tn[perm]
             # kept rows stay first within each target, so greedy removal never drops what it kept before
             Q, tgt = np.concatenate([Q, Qn]), np.concatenate([tgt, tn])
             order = np.argsort(tgt, kind="stable")

@@ -9,7 +9,8 @@ import numpy as np
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
-__all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "id_sweep"]
+__all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
+           "se3_branch", "id_vs_interp", "size_sweep"]
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9, "axes.spines.top": False,
                      "axes.spines.right": False, "svg.hashsalt": "ikgeo"})
@@ -238,5 +239,30 @@ def id_vs_interp(id_result: dict, interp_result: dict, families=("plane", "posit
     axes[1, 0].set_ylabel("median path error")
     fig.suptitle(f"{ROBOTS[robot].label}: where the ID estimate departs from n − k, path errors reach their floor",
                  fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def size_sweep(result: dict):
+    """Figure fig:size-sweep (one robot's row): per-family error against N, shade by codimension, SE(3) dashed."""
+    robot = result["params"]["robot"]
+    fams = result["families"]
+    ks = sorted({e["k"] for e in fams.values()})
+    cols = dict(zip(ks, shades(robot, len(ks))))
+    markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 2.8))
+    for ax, metric in zip(axes, ("pos_mm", "orn_deg")):
+        for fam, e in fams.items():
+            v = np.array([np.nan if x is None else x for x in e[metric]], dtype=float)
+            if np.isnan(v).all():
+                continue
+            ax.plot(e["sizes"], v, marker=markers[fam], ms=3.5, lw=1.2, color=cols[e["k"]],
+                    ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={e['k']})")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("training configurations N")
+        ax.set_ylabel(_metric_label(metric))
+    axes[0].set_title(f"{ROBOTS[robot].label}: per-family models", fontsize=9)
+    axes[1].legend(fontsize=6.5, frameon=False, loc="center left", bbox_to_anchor=(1.0, 0.5))
     fig.tight_layout()
     return fig

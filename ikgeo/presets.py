@@ -149,11 +149,16 @@ class AblationSettings:
 
 
 # paper: N from 500 to 40,000 (the intermediate grid points are not stated; ours are
-# log-spaced), the joint model's architecture and optimisation (Appendix app:samples)
+# log-spaced), the joint model's architecture and optimisation (Appendix app:samples).
+# cpu: sized to the 60-minute budget on the 2-core machine (two cells at a time, one
+# thread each; measured ≈ 17 ms per step for this model at batch 256): 3 sizes × 7 families
+# × 2 robots = 42 cells of 8,000 steps. A probe at 10,000 steps reached 7 mm on UR5 Plane
+# (N = 2,000) but still 51 mm / 34° on Franka Line+Orientation (N = 40,000): the
+# orientation families are limited by optimisation at this budget, not only by data.
 ABLATIONS: dict[str, AblationSettings] = {
     "smoke": AblationSettings(sizes=(20, 60), model=SMOKE_MODEL, train=SMOKE_TRAIN, samples_per_target=2),
-    "cpu": AblationSettings(sizes=(500, 2_000, 8_000, 40_000), model=ModelConfig(width=128, depth=3, expansion=2, emb=128),
-                            train=TrainConfig(steps=3_000, batch=256, lr=1e-3, lr_schedule="cosine", lr_warmup=200,
+    "cpu": AblationSettings(sizes=(500, 4_500, 40_000), model=ModelConfig(width=128, depth=3, expansion=2, emb=128),
+                            train=TrainConfig(steps=8_000, batch=256, lr=1e-3, lr_schedule="cosine", lr_warmup=200,
                                               lr_final_frac=0.05, ema_warmup=200, ema_decay=0.999,
                                               checkpoint_every=1_000, log_every=100)),
     "paper": AblationSettings(sizes=(500, 1_000, 2_500, 5_000, 10_000, 20_000, 40_000), model=ModelConfig(),

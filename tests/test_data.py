@@ -56,6 +56,18 @@ def test_near_duplicates_removed_and_caps(smoke_sets):
                 assert len(Q) <= cap
 
 
+@pytest.mark.parametrize("robot_name", ["ur5", "panda"])
+def test_capped_grid_family_covers_its_whole_grid(smoke_sets, robot_name):
+    """Line+Orientation queries a (p_x × rotation) grid; the cap must keep a spread subset of its solutions,
+    not the solutions of the first grid rows (which all share one p_x: one end of the line)."""
+    ds = smoke_sets[robot_name, "train"]
+    robot = ikgeo.load_robot(robot_name)
+    n_x = get_preset("smoke").data.line_orientation_grid[0]
+    for t in ds.family_targets("line+orientation"):
+        p, _ = robot.fk(ds.solutions_of(t))
+        assert len(np.unique(np.round(p[:, 0], 6))) >= n_x // 2, f"target {t}: kept solutions bunch at one p_x"
+
+
 def test_se3_eval_sets_are_complete(smoke_sets):
     for robot_name in ("ur5", "panda"):
         robot, ds = ikgeo.load_robot(robot_name), smoke_sets[robot_name, "eval"]

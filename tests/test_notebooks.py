@@ -20,7 +20,7 @@ def smoke_env(tmp_path_factory):
 @pytest.mark.parametrize("section", list(book.SECTIONS))
 def test_notebook_executes_at_smoke(smoke_env, section):
     params = {"intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
-              "interpolation": {"targets": 2, "n_alpha": 3}}[section]
+              "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1}}[section]
     paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
     nb = nbformat.read(paths[0], as_version=4)
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
@@ -32,7 +32,10 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
                                                  "mle_nn10", "pca90", "pca99", "twonn"}
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == {"intrinsic_dimension": 4, "interpolation": 5}[section]
+    assert pngs == {"intrinsic_dimension": 4, "interpolation": 5, "size_ablation": 1}[section]
+    if section == "size_ablation":
+        res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "size_ablation.json").read_text())
+        assert set(res["families"]["se3"]) >= {"sizes", "pos_mm", "orn_deg", "joint", "k", "analytic_id"}
     if section == "interpolation":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "interpolation.json").read_text())
         assert res["params"]["n_alpha"] == 3 and res["params"]["targets"] == 2

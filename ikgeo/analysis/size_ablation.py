@@ -32,7 +32,7 @@ import numpy as np
 from ikgeo._checks import check_choice
 from ikgeo.constraints import FAMILY_NAMES, Constraint, get_family
 
-__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "cell_dir", "EXECUTORS"]
+__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "cell_dir", "findings", "EXECUTORS"]
 
 EXECUTORS = ("local", "slurm")
 
@@ -116,10 +116,10 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
     t0 = time.perf_counter()
     ds = _subset(data.build(robot, preset, "train", progress=False), cell.family, cell.size, abl.seed)
     out.mkdir(parents=True, exist_ok=True)
-    train(robot, preset, resume=True, device="cpu", out_dir=out, progress=progress, dataset=ds,
+    train(robot, preset, resume=True, device="auto", out_dir=out, progress=progress, dataset=ds,
           model_config=abl.model, train_config=abl.train,
           identity_extra={"ablation": key, "family": cell.family, "size": cell.size})
-    tm = load_model(robot, preset, path=out / "ema.pt")
+    tm = load_model(robot, preset, path=out / "ema.pt")  # evaluation on the CPU
     ev = data.build(robot, preset, "eval", progress=False)
     tids = ev.family_targets(cell.family)
     q = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], abl.samples_per_target,
@@ -217,3 +217,66 @@ def collect(robot: str, preset: str = "cpu", write: bool = True) -> dict:
     if write:
         write_results(preset, rob.name, "size_ablation", result)
     return result
+
+
+def _primary(entry: dict) -> str:
+    """Position error where the family fixes position, orientation otherwise."""
+    return "pos_mm" if any(v is not None for v in entry["pos_mm"]) else "orn_deg"
+
+
+def _gain(entry: dict, metric: str | None = None) -> float:
+    """Error at the smallest N over error at the largest N (> 1: more data helped)."""
+    v = entry[metric or _primary(entry)]
+    return float(v[0] / v[-1])
+
+
+def findings(result: dict) -> list[dict]:
+    """The paper's qualitative findings (Appendix ``app:samples``), each tested on one robot's results.
+
+    Returns ``[{"claim", "holds" (bool), "evidence" (str)}]``. The tests, on the primary
+    error (position where fixed, else orientation), with gain = error(N_min)/error(N_max):
+    low-codimension (k ≤ 2) families gain less than every k = 4 family; k = 4 families
+    reach their lowest error at the largest N with gain ≥ 1.5; Franka SE(3) orientation
+    gains no more than the low-codimension families; UR5 SE(3) position error at the
+    smallest N is among the two largest; the jointly-trained model is below the largest
+    per-family model on every error of every family.
+    """
+    fams = result["families"]
+    robot = result["params"]["robot"]
+    low = {f: _gain(e) for f, e in fams.items() if e["k"] <= 2}
+    high = {f: _gain(e) for f, e in fams.items() if e["k"] == 4}
+    fmt = lambda d: ", ".join(f"{f} {g:.2f}×" for f, g in d.items())  # noqa: E731
+    out = [
+        {"claim": "low-codimension families reach low error with little data",
+         "holds": max(low.values()) < min(high.values()),
+         "evidence": f"gain from N_min to N_max: k ≤ 2: {fmt(low)}; k = 4: {fmt(high)}"},
+        {"claim": "high-codimension families improve across the range",
+         "holds": all(g >= 1.5 and np.argmin(fams[f][_primary(fams[f])]) == len(fams[f]["sizes"]) - 1
+                      for f, g in high.items()),
+         "evidence": "; ".join(f"{f}: " + " → ".join(f"{v:.1f}" for v in fams[f][_primary(fams[f])])
+                               for f in high)},
+    ]
+    if robot == "panda":
+        g = _gain(fams["se3"], "orn_deg")
+        out.append({"claim": "Franka SE(3) behaves like a low-codimension family",
+                    "holds": g <= max(low.values()),
+                    "evidence": f"SE(3) orientation gain {g:.2f}× vs low-codimension gains {fmt(low)}"})
+    else:
+        first = {f: e["pos_mm"][0] for f, e in fams.items() if e["pos_mm"][0] is not None}
+        rank = sorted(first, key=first.get, reverse=True).index("se3") + 1
+        out.append({"claim": "UR5 SE(3) is the hardest condition",
+                    "holds": rank <= 2,
+                    "evidence": f"SE(3) position error at N_min {first['se3']:.1f} mm ranks {rank} of {len(first)}"})
+    worse = []
+    for f, e in fams.items():
+        if e["joint"] is None:
+            continue
+        for m in ("pos_mm", "orn_deg"):
+            if e[m][-1] is not None and e["joint"][m] is not None and e["joint"][m] >= e[m][-1]:
+                worse.append(f"{f} {m} (joint {e['joint'][m]:.1f} vs per-family {e[m][-1]:.1f})")
+    have_joint = any(e["joint"] is not None for e in fams.values())
+    out.append({"claim": "the jointly-trained model beats the per-family models on every family",
+                "holds": have_joint and not worse,
+                "evidence": ("no samples.json of the jointly-trained model" if not have_joint else
+                             "joint lower everywhere" if not worse else "not lower on: " + "; ".join(worse))})
+    return out
