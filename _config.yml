@@ -17,6 +17,9 @@ sphinx:
     bibtex_reference_style: author_year
     nb_render_markdown_format: myst  # Markdown outputs (the paper-vs-run tables) are parsed as MyST, tables included
     numfig: true
+    # MathJax from the npm package (package.json, installed by `make`), copied into _static: no CDN needed
+    html_static_path: ["node_modules/mathjax/es5"]
+    mathjax_path: "tex-chtml.js"
     math_number_all: false
     mathjax3_config:
       tex:
@@ -42,4 +45,4 @@ parse:
     - colon_fence
     - deflist
 
-exclude_patterns: [".venv/*", "_build/*", ".cache/*", "notebooks/*", "benchmarks/*", "tests/*", "models/*", "results/*", "README.md", "ikgeo/*", ".pytest_cache/*"]
+exclude_patterns: ["node_modules/*", ".venv/*", "_build/*", ".cache/*", "notebooks/*", "benchmarks/*", "tests/*", "models/*", "results/*", "README.md", "ikgeo/*", ".pytest_cache/*"]

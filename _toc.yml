@@ -1,4 +1,4 @@
-# Table of contents, in the paper's order. Sections are added as their code lands.
+# Table of contents, in the paper's order.
 format: jb-book
 root: book/intro
 parts:
@@ -13,3 +13,15 @@ parts:
         sections:
           - file: book/results/intrinsic_dimension_ur5
           - file: book/results/intrinsic_dimension_panda
+      - file: book/results/interpolation
+  - caption: Discussion
+    chapters:
+      - file: book/discussion
+  - caption: Appendix
+    chapters:
+      - file: book/appendix/notation
+      - file: book/appendix/math_background
+      - file: book/appendix/dataset_training
+      - file: book/appendix/id_estimation
+      - file: book/appendix/latent_interpolation
+      - file: book/appendix/training_size

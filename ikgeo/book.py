@@ -65,6 +65,7 @@ def _sanitize(path: Path, robot: str) -> None:
     from ikgeo.robots import ROBOTS
 
     nb = nbformat.read(path, as_version=4)
+    _merge_parameters(nb)
     for cell in nb.cells:
         cell.metadata.pop("papermill", None)
         cell.metadata.pop("execution", None)
@@ -82,6 +83,28 @@ def _sanitize(path: Path, robot: str) -> None:
     for key in ("end_time", "duration", "input_path", "output_path"):
         nb.metadata.get("papermill", {}).pop(key, None)
     nbformat.write(nb, path)
+
+
+def _merge_parameters(nb) -> None:
+    """Show one parameters cell with the values this run used: papermill's injected values are written into
+    the source's ``parameters`` cell (comments kept) and the injected cell is hidden from the page."""
+    import re
+
+    injected = next((c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", [])), None)
+    params = next((c for c in nb.cells if "parameters" in c.metadata.get("tags", [])), None)
+    if injected is None or params is None:
+        return
+    for line in injected.source.splitlines():
+        m = re.match(r"^(\w+) = (.+)$", line)
+        if not m:
+            continue
+        name, value = m.groups()
+        pattern = re.compile(rf"^{name}(\s*)=\s*[^#\n]*?(\s*)(#.*)?$", re.M)
+        params.source = pattern.sub(lambda g: f"{name}{g.group(1)}= {value}" + (f"{g.group(2) or '  '}{g.group(3)}"
+                                                                              if g.group(3) else ""), params.source)
+    tags = injected.metadata.setdefault("tags", [])
+    if "remove-cell" not in tags:
+        tags.append("remove-cell")
 
 
 def build(strict: bool = True) -> int:

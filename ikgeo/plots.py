@@ -50,7 +50,7 @@ def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10
     ax.set_ylabel("intrinsic dimension")
     ax.set_title(f"{ROBOTS[robot].label}: estimated vs analytic intrinsic dimension (t = {result['params']['t']}, "
                  f"K = {result['params']['K']})")
-    ax.legend(ncol=len(estimators) + 1, fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.28))
+    ax.legend(ncol=len(estimators) + 1, fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.42))
     top = max([a for a in analytic] + [result["families"][f]["ci"][e][1] for f in fams for e in estimators
                                         if result["families"][f]["ci"][e][1] == result["families"][f]["ci"][e][1]])
     ax.set_ylim(0, top + 1)

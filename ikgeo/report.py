@@ -7,7 +7,7 @@ import json
 import subprocess
 from pathlib import Path
 
-__all__ = ["provenance", "markdown_table"]
+__all__ = ["provenance", "markdown_table", "versus"]
 
 _REPO = Path(__file__).resolve().parent.parent
 
@@ -36,3 +36,21 @@ def markdown_table(header: list[str], rows: list[list]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join(" --- " for _ in header) + "|"]
     lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
     return "\n".join(lines)
+
+
+def versus(paper, run, digits: int = 1, ratio: bool = False, bold: bool = False, extra: str = "") -> str:
+    """A table cell *paper / this run (difference)*: the signed difference run − paper, or with
+    ``ratio`` the factor run / paper (for errors). ``None`` prints as "–"; ``extra`` follows the run value
+    (e.g. a confidence interval); ``bold`` marks the run value."""
+    fmt_paper = "–" if paper is None else f"{paper:g}"
+    if run is None:
+        return "–" if paper is None else f"{fmt_paper} / –"
+    value = f"{run:.{digits}f}"
+    value = (f"**{value}**" if bold else value) + (f" {extra}" if extra else "")
+    if paper is None:
+        return value
+    if ratio:
+        diff = f"×{run / paper:.2f}" if paper else "–"
+    else:
+        diff = f"{run - paper:+.{digits}f}"
+    return f"{fmt_paper} / {value} ({diff})"

@@ -29,6 +29,10 @@ def test_notebook_executes_at_smoke(smoke_env, section):
     if section == "intrinsic_dimension":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "intrinsic_dim.json").read_text())
         assert res["params"]["t"] == 10 and res["params"]["K"] == 30  # the papermill parameters reached the run
+        shown = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
+        assert "t = 10" in shown.source and "K = 30" in shown.source  # … and the page shows them
+        injected = next(c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", []))
+        assert "remove-cell" in injected.metadata["tags"]
         assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
                                                  "mle_nn10", "pca90", "pca99", "twonn"}
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)

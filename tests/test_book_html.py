@@ -1,0 +1,124 @@
+"""The built book (from the committed notebooks): every toc page exists, every image and internal link
+resolves, the build log has no warning; headless Chromium renders the intrinsic-dimension page with its
+figure and typeset math (not raw TeX)."""
+
+import functools
+import http.server
+import re
+import shutil
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from urllib.parse import unquote, urlsplit
+
+import numpy as np
+import pytest
+import yaml
+
+from ikgeo.paths import REPO
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+ID_PAGE = "book/results/intrinsic_dimension_ur5.html"
+
+
+def _toc_files(node) -> list[str]:
+    files = []
+    if isinstance(node, dict):
+        if "file" in node:
+            files.append(node["file"])
+        for v in node.values():
+            files += _toc_files(v)
+    elif isinstance(node, list):
+        for v in node:
+            files += _toc_files(v)
+    return files
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    out = tmp_path_factory.mktemp("book")
+    jb = str(Path(sys.executable).with_name("jupyter-book"))
+    proc = subprocess.run([jb, "build", str(REPO), "--path-output", str(out), "-W", "--keep-going"], cwd=REPO,
+                          capture_output=True, text=True)
+    return out / "_build" / "html", proc
+
+
+def test_build_succeeds_without_warnings(built):
+    html, proc = built
+    log = proc.stdout + proc.stderr
+    assert proc.returncode == 0, log[-4000:]
+    assert "WARNING" not in log, [line for line in log.splitlines() if "WARNING" in line][:20]
+
+
+def test_every_toc_page_exists(built):
+    html, _ = built
+    toc = yaml.safe_load((REPO / "_toc.yml").read_text())
+    files = [toc["root"]] + _toc_files(toc.get("parts", []))
+    assert len(files) >= 15
+    missing = [f for f in files if not (html / f"{f}.html").exists()]
+    assert not missing
+
+
+def test_images_and_links_resolve(built):
+    html, _ = built
+    pages = [p for p in html.rglob("*.html") if "_static" not in p.parts]
+    ids = {}
+    bad = []
+    for page in pages:
+        text = page.read_text(errors="replace")
+        for src in re.findall(r'<img[^>]*\ssrc="([^"]+)"', text):
+            if not src.startswith(("data:", "http://", "https://")) and not (page.parent / unquote(src)).exists():
+                bad.append(f"{page.relative_to(html)}: image {src}")
+        for href in re.findall(r'<a[^>]*\shref="([^"]+)"', text):
+            if href.startswith(("http://", "https://", "mailto:", "javascript:")):
+                continue
+            parts = urlsplit(href)
+            target = (page.parent / unquote(parts.path)).resolve() if parts.path else page.resolve()
+            if not target.exists():
+                bad.append(f"{page.relative_to(html)}: link {href}")
+                continue
+            if parts.fragment and target.suffix == ".html":
+                if target not in ids:
+                    ids[target] = set(re.findall(r'\sid="([^"]+)"', target.read_text(errors="replace")))
+                if parts.fragment not in ids[target]:
+                    bad.append(f"{page.relative_to(html)}: anchor {href}")
+    assert not bad, bad[:20]
+    id_page = (html / ID_PAGE).read_text()
+    assert len(re.findall(r"<img[^>]*\ssrc=", id_page)) >= 4  # the section's four figures
+
+
+@pytest.fixture(scope="module")
+def served(built):
+    html, _ = built
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(html))
+    handler.log_message = lambda *a, **k: None
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+
+
+def _chromium(*args, tmp):
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={tmp / 'profile'}", "--virtual-time-budget=20000", "--window-size=1280,4000"]
+    return subprocess.run([CHROMIUM, *flags, *args], capture_output=True, text=True, timeout=180)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="Debian chromium is not installed (make test installs it)")
+def test_chromium_renders_figure_and_math(served, tmp_path):
+    url = f"{served}/{ID_PAGE}"
+    dom = _chromium("--dump-dom", url, tmp=tmp_path).stdout
+    math_spans = len(re.findall(r'class="math notranslate nohighlight"', dom))
+    rendered = len(re.findall(r"<mjx-container", dom))
+    assert math_spans > 0 and rendered >= math_spans, (math_spans, rendered)  # MathJax typeset every formula
+    assert "\\mathcal" not in re.sub(r"<script.*?</script>", "", dom, flags=re.S)  # no raw TeX left on the page
+    shot = tmp_path / "page.png"
+    _chromium(f"--screenshot={shot}", url, tmp=tmp_path)
+    import matplotlib.image
+
+    img = matplotlib.image.imread(shot)[..., :3]
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    figure_red = (r > g + 0.15) & (r > b + 0.1)  # the UR5 palette (#6E1622 and its lighter shades)
+    assert figure_red.mean() > 0.002, f"no figure pixels in the screenshot ({figure_red.mean():.5f})"
