@@ -159,6 +159,12 @@ def _run(args) -> int:
     from ikgeo import book
 
     robots = None if args.robot == "all" else [args.robot]
+    if args.retrain:
+        from ikgeo.diffusion.train import train
+
+        for robot in robots or ["ur5", "panda"]:
+            run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
+            print(f"trained {run_dir / 'ema.pt'}")
     if not args.build_only:
         paths = book.execute(args.only, robots, args.preset)
         for p in paths:
@@ -261,6 +267,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="robot(s) (default: all)")
     run.add_argument("--only", action="append", metavar="SECTION",
                      help="run only this section (repeatable); sections: " + ", ".join(__import__("ikgeo.book").book.SECTIONS))
+    run.add_argument("--retrain", action="store_true",
+                     help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
+                          "exists; overwrites models/<robot>-<preset>/) instead of using the committed checkpoints")
+    run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
     run.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
     run.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
     run.set_defaults(func=_run)
