@@ -14,6 +14,9 @@ parts:
           - file: book/results/intrinsic_dimension_ur5
           - file: book/results/intrinsic_dimension_panda
       - file: book/results/interpolation
+        sections:
+          - file: book/results/interpolation_ur5
+          - file: book/results/interpolation_panda
   - caption: Discussion
     chapters:
       - file: book/discussion

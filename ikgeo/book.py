@@ -21,7 +21,9 @@ REPO = Path(__file__).resolve().parent.parent
 # section name -> robots it runs for
 SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda"), "interpolation": ("ur5", "panda"),
                                         "size_ablation": ("ur5", "panda")}
-IN_BOOK = ("intrinsic_dimension",)  # sections `run` executes by default (interpolation: too slow at cpu so far)
+# sections `run` executes by default; size_ablation joins once its cpu results are committed (its
+# notebook runs the whole sweep, about an hour at cpu, when results/<preset>/<robot>/size_ablation.json is missing)
+IN_BOOK = ("intrinsic_dimension", "interpolation")
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
