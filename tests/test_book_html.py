@@ -114,11 +114,14 @@ def test_chromium_renders_figure_and_math(served, tmp_path):
     rendered = len(re.findall(r"<mjx-container", dom))
     assert math_spans > 0 and rendered >= math_spans, (math_spans, rendered)  # MathJax typeset every formula
     assert "\\mathcal" not in re.sub(r"<script.*?</script>", "", dom, flags=re.S)  # no raw TeX left on the page
-    shot = tmp_path / "page.png"
-    _chromium(f"--screenshot={shot}", url, tmp=tmp_path)
     import matplotlib.image
 
-    img = matplotlib.image.imread(shot)[..., :3]
-    r, g, b = img[..., 0], img[..., 1], img[..., 2]
-    figure_red = (r > g + 0.15) & (r > b + 0.1)  # the UR5 palette (#6E1622 and its lighter shades)
-    assert figure_red.mean() > 0.002, f"no figure pixels in the screenshot ({figure_red.mean():.5f})"
+    def red_pixels(page: str) -> int:
+        shot = tmp_path / (page.replace("/", "_") + ".png")
+        _chromium(f"--screenshot={shot}", f"{served}/{page}", tmp=tmp_path)
+        img = matplotlib.image.imread(shot)[..., :3]
+        r, g, b = img[..., 0], img[..., 1], img[..., 2]
+        return int(((r > g + 0.15) & (r > b + 0.1)).sum())  # the UR5 palette (#6E1622 and its lighter shades)
+
+    figure, control = red_pixels(ID_PAGE), red_pixels("book/intro.html")  # the introduction has no figure
+    assert figure > 2000 and control < 200, f"figure pixels: {figure} on the ID page, {control} on the introduction"
