@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ikgeo.paths import REPO, results_dir
+from ikgeo.paths import results_dir, write_json
 
 
 def _families(args) -> int:
@@ -33,7 +33,6 @@ def _families(args) -> int:
 
 def _data(args) -> int:
     """Build (or load from cache) the datasets and write results/<preset>/<robot>/dataset.json."""
-    import json
 
     from ikgeo import data
     from ikgeo.constraints import FAMILY_NAMES
@@ -66,8 +65,7 @@ def _data(args) -> int:
             report["families"][name] = entry
             print(row)
         out = results_dir(preset.name, robot) / "dataset.json"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(report, indent=2) + "\n")
+        write_json(out, report, indent=2)
         print(f"written {out}")
     return 0
 
@@ -88,7 +86,6 @@ def _train(args) -> int:
 
 def _samples(args) -> int:
     """Sample-error table of a trained model beside the paper's jointly-trained column."""
-    import json
 
     from ikgeo.constraints import FAMILY_NAMES
     from ikgeo.diffusion import load_model
@@ -115,8 +112,7 @@ def _samples(args) -> int:
                                        "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"]}
             print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(p['pos_mm']):>7} {fmt(r['orn_deg']):>8} {fmt(p['orn_deg']):>7}")
         out = results_dir(preset.name, name) / "samples.json"
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(report, indent=2) + "\n")
+        write_json(out, report, indent=2)
         print(f"written {out}")
     return 0
 

@@ -14,11 +14,16 @@ def results_dir(preset: str, robot: str) -> Path:
     return Path(os.environ.get("IKGEO_RESULTS", REPO / "results")) / preset / robot
 
 
+def write_json(path: Path, payload, indent: int = 1) -> Path:
+    """Write ``payload`` as JSON to ``path`` atomically (temp file + rename): never a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name("." + path.name + ".tmp")
+    tmp.write_text(json.dumps(payload, indent=indent) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
 def write_results(preset: str, robot: str, section: str, payload: dict) -> Path:
-    """Write ``results/<preset>/<robot>/<section>.json`` atomically (temp file + rename)."""
-    out = results_dir(preset, robot) / f"{section}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name("." + out.name + ".tmp")
-    tmp.write_text(json.dumps(payload, indent=1) + "\n")
-    os.replace(tmp, out)
-    return out
+    """Write ``results/<preset>/<robot>/<section>.json`` atomically."""
+    return write_json(results_dir(preset, robot) / f"{section}.json", payload)

@@ -12,7 +12,6 @@ import threading
 from pathlib import Path
 from urllib.parse import unquote, urlsplit
 
-import numpy as np
 import pytest
 import yaml
 

@@ -5,7 +5,6 @@ their own outputs (tables, numbers, text). CI checks the intrinsic-dimension pag
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 

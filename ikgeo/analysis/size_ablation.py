@@ -22,7 +22,6 @@ never reuse a stale cell.
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import asdict
 from pathlib import Path
 from typing import NamedTuple
@@ -30,7 +29,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ikgeo._checks import check_choice
-from ikgeo.constraints import FAMILY_NAMES, Constraint, get_family
+from ikgeo.constraints import FAMILY_NAMES, get_family
+from ikgeo.paths import write_json
 
 __all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "cell_dir", "findings", "EXECUTORS"]
 
@@ -86,12 +86,6 @@ def _subset(ds, family: str, size: int, seed: int):
     return SimpleNamespace(q=ds.q[pick], condition=ds.condition[pick], family=ds.family[pick])
 
 
-def _write_json(path: Path, obj) -> None:
-    tmp = path.with_name("." + path.name + ".tmp")
-    tmp.write_text(json.dumps(obj, indent=1) + "\n")
-    os.replace(tmp, path)
-
-
 def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dict:
     """Train and evaluate one cell (or read its finished result); returns the result dict."""
     import time
@@ -100,7 +94,7 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
 
     from ikgeo import data
     from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import sample_targets
+    from ikgeo.diffusion.evaluate import sample_targets, target_errors
     from ikgeo.diffusion.train import train
     from ikgeo.robots import load_robot
 
@@ -124,18 +118,13 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
     tids = ev.family_targets(cell.family)
     q = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], abl.samples_per_target,
                        abl.seed)
-    pos, orn = [], []
-    for t, qt in zip(tids, q):
-        p_err, o_err = Constraint(cell.family, ev.target_p[t], ev.target_R[t]).errors(robot, robot.wrap(qt))
-        pos.append(p_err)
-        orn.append(o_err)
-    pos, orn = np.concatenate(pos), np.concatenate(orn)
+    pos, orn = target_errors(robot, ev, tids, q)
     result = {"robot": cell.robot, "family": cell.family, "size": cell.size, "preset": cell.preset, "key": key,
               "pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
               "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
               "samples": int(len(pos)), "targets": int(len(tids)), "steps": abl.train.steps,
               "wall_s": round(time.perf_counter() - t0, 1)}
-    _write_json(done, result)
+    write_json(done, result)
     (out / "resume.pt").unlink(missing_ok=True)  # the finished cell needs only ema.pt and result.json
     return result
 

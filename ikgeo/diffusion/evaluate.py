@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ikgeo.constraints import FAMILY_NAMES, Constraint
+from ikgeo.constraints import FAMILY_NAMES
 from ikgeo.diffusion.ddim import sample
 
-__all__ = ["sample_errors", "sample_targets"]
+__all__ = ["sample_errors", "sample_targets", "target_errors"]
 
 
 @torch.no_grad()
@@ -25,6 +25,13 @@ def sample_targets(denoiser, normalizer, schedule, conditions: np.ndarray, sampl
     return q.reshape(len(conditions), samples_per_target, -1)
 
 
+def target_errors(robot, ev, targets: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Constraint errors of configurations q (T,S,n) rad at the eval-split ``targets`` (T,): position (T·S,) mm and
+    orientation (T·S,) deg, NaN where the target's family does not constrain it (one vectorised call per target)."""
+    errs = [ev.constraint(t).errors(robot, robot.wrap(qt)) for t, qt in zip(targets, q)]
+    return np.concatenate([e[0] for e in errs]), np.concatenate([e[1] for e in errs])
+
+
 def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_target: int = 10, device="cpu",
                   progress: bool = False, seed: int = 0) -> dict:
     """Per family: median position error (mm) and orientation error (deg) of DDIM samples.
@@ -39,13 +46,8 @@ def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_tar
     q = sample_targets(denoiser, normalizer, schedule, ev.target_condition, samples_per_target, seed, device)
     out = {}
     for fi, fam in enumerate(FAMILY_NAMES):
-        pos, orn = [], []
-        for t in np.flatnonzero(ev.target_family == fi):
-            c = Constraint(fam, ev.target_p[t], ev.target_R[t])
-            p_err, o_err = c.errors(robot, robot.wrap(q[t]))
-            pos.append(p_err)
-            orn.append(o_err)
-        pos, orn = np.concatenate(pos), np.concatenate(orn)
+        tids = np.flatnonzero(ev.target_family == fi)
+        pos, orn = target_errors(robot, ev, tids, q[tids])
         out[fam] = {"pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
                     "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
                     "samples": int(len(pos))}

@@ -13,7 +13,6 @@ from __future__ import annotations
 import contextlib
 import copy
 import csv
-import json
 import math
 import os
 import platform
@@ -29,6 +28,7 @@ from ikgeo.constraints import FAMILY_NAMES
 from ikgeo.diffusion.encoding import Normalizer
 from ikgeo.diffusion.model import Denoiser, ModelConfig
 from ikgeo.diffusion.schedule import Schedule
+from ikgeo.paths import write_json
 
 __all__ = ["TrainConfig", "train", "model_dir", "resolve_device", "StratifiedSampler"]
 
@@ -203,9 +203,7 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
         meta = {**identity, "steps": step, "wall_seconds": round(wall, 1), "machine": _machine(),
                 "train_config": asdict(cfg), "model_config": asdict(mcfg),
                 "parameters": sum(p.numel() for p in model.parameters()), "ema_sha256": _sha256(run / "ema.pt")}
-        tmp = run / ".meta.json.tmp"
-        tmp.write_text(json.dumps(meta, indent=2) + "\n")
-        os.replace(tmp, run / "meta.json")
+        write_json(run / "meta.json", meta, indent=2)
 
     bar = tqdm(total=cfg.steps, initial=step, desc=f"train {robot.name} {preset.name}", unit="step",
                disable=not progress)
