@@ -28,3 +28,6 @@ parts:
       - file: book/appendix/id_estimation
       - file: book/appendix/latent_interpolation
       - file: book/appendix/training_size
+        sections:
+          - file: book/results/size_ablation_ur5
+          - file: book/results/size_ablation_panda

@@ -8,6 +8,7 @@ converted to notebooks and executed once per robot into
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -21,16 +22,20 @@ REPO = Path(__file__).resolve().parent.parent
 # section name -> robots it runs for
 SECTIONS: dict[str, tuple[str, ...]] = {"intrinsic_dimension": ("ur5", "panda"), "interpolation": ("ur5", "panda"),
                                         "size_ablation": ("ur5", "panda")}
-# sections `run` executes by default; size_ablation joins once its cpu results are committed (its
-# notebook runs the whole sweep, about an hour at cpu, when results/<preset>/<robot>/size_ablation.json is missing)
-IN_BOOK = ("intrinsic_dimension", "interpolation")
+# sections `run` executes by default (the size_ablation notebook reads the committed
+# results/<preset>/<robot>/size_ablation.json; it runs the sweep, about an hour at cpu, only when that file is missing)
+IN_BOOK = ("intrinsic_dimension", "interpolation", "size_ablation")
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
-            out_dir: Path | None = None, progress: bool = True) -> list[Path]:
-    """Convert and execute notebooks (default: the sections in the book); returns the executed paths."""
-    import jupytext
-    import papermill as pm
+            out_dir: Path | None = None, progress: bool = True, jobs: int | None = None) -> list[Path]:
+    """Convert and execute notebooks (default: the sections in the book); returns the executed paths.
+
+    ``jobs`` notebooks run at once, each kernel limited to ``cores // jobs`` threads (default:
+    one notebook per core, at most two). On the 2-core machine two one-thread kernels finish
+    the book sooner than one two-thread kernel at a time (benchmarks/README.md).
+    """
+    from concurrent.futures import ProcessPoolExecutor, as_completed
 
     from ikgeo._checks import check_choice
     from ikgeo.presets import get_preset
@@ -39,25 +44,55 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     sections = list(IN_BOOK) if not sections else [check_choice(s, list(SECTIONS), "section") for s in sections]
     out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
-    jobs = [(s, r) for s in sections for r in SECTIONS[s] if robots is None or r in robots]
-    done = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for section, robot in tqdm(jobs, desc="notebooks", disable=not progress):
-            src = Path(tmp) / f"{section}.ipynb"
-            jupytext.write(jupytext.read(REPO / "notebooks" / f"{section}.md"), src)
-            out = out_dir / f"{section}_{robot}.ipynb"
-            tmp_out = out.with_name("." + out.name + ".tmp.ipynb")
-            params = {"robot": robot, "preset": preset, **(parameters or {})}
-            try:
-                pm.execute_notebook(str(src), str(tmp_out), parameters=params, cwd=str(REPO), progress_bar=False,
-                                    kernel_name="python3")
-                _sanitize(tmp_out, robot)
-                tmp_out.replace(out)
-            finally:
-                if tmp_out.exists():
-                    tmp_out.unlink()
-            done.append(out)
+    todo = [(s, r) for s in sections for r in SECTIONS[s] if robots is None or r in robots]
+    cores = os.cpu_count() or 1
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    jobs = max(1, min(jobs or min(2, cores), len(todo) or 1))
+    threads = max(1, cores // jobs)
+    args = [(s, r, preset, parameters or {}, str(out_dir), threads) for s, r in todo]
+    bar = tqdm(total=len(todo), desc="notebooks", disable=not progress)
+    if jobs == 1:
+        done = []
+        for a in args:
+            done.append(_execute_one(*a))
+            bar.update()
+    else:
+        import multiprocessing as mp
+
+        with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
+            futures = {pool.submit(_execute_one, *a): a for a in args}
+            finished = {}
+            for fut in as_completed(futures):
+                finished[futures[fut][:2]] = fut.result()  # re-raises a notebook's error here
+                bar.update()
+        done = [finished[a[:2]] for a in args]
+    bar.close()
     return done
+
+
+def _execute_one(section: str, robot: str, preset: str, parameters: dict, out_dir: str, threads: int) -> Path:
+    """Execute one section for one robot into ``out_dir/<section>_<robot>.ipynb`` (atomic: a failed run writes nothing)."""
+    import jupytext
+    import papermill as pm
+
+    env = {k: str(threads) for k in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+    os.environ.update(env)  # the kernel inherits this process's environment
+    out = Path(out_dir) / f"{section}_{robot}.ipynb"
+    tmp_out = out.with_name("." + out.name + ".tmp.ipynb")
+    with tempfile.TemporaryDirectory() as tmp:
+        src = Path(tmp) / f"{section}.ipynb"
+        jupytext.write(jupytext.read(REPO / "notebooks" / f"{section}.md"), src)
+        params = {"robot": robot, "preset": preset, **parameters}
+        try:
+            pm.execute_notebook(str(src), str(tmp_out), parameters=params, cwd=str(REPO), progress_bar=False,
+                                kernel_name="python3")
+            _sanitize(tmp_out, robot)
+            tmp_out.replace(out)
+        finally:
+            if tmp_out.exists():
+                tmp_out.unlink()
+    return out
 
 
 def _sanitize(path: Path, robot: str) -> None:

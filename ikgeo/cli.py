@@ -162,7 +162,7 @@ def _run(args) -> int:
             run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
             print(f"trained {run_dir / 'ema.pt'}")
     if not args.build_only:
-        paths = book.execute(args.only, robots, args.preset)
+        paths = book.execute(args.only, robots, args.preset, jobs=args.jobs)
         for p in paths:
             print(f"executed {p}")
     return 0 if args.no_build else book.build()
@@ -267,6 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
                           "exists; overwrites models/<robot>-<preset>/) instead of using the committed checkpoints")
     run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
+    run.add_argument("--jobs", type=_positive_int, default=None,
+                     help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))")
     run.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
     run.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
     run.set_defaults(func=_run)

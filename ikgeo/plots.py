@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib
+import matplotlib.ticker
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -22,6 +23,26 @@ ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD"
 def robot_colour(robot: str) -> str:
     """The robot's colour in the paper's palette."""
     return ROBOTS[robot].colour
+
+
+def _log_axis(ax, which: str = "y") -> None:
+    """Log scale labelled 1, 2, 5, 10, 20, 50, … (decades only where the axis spans more than 2.5 decades)."""
+    import math
+
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    (ax.set_yscale if which == "y" else ax.set_xscale)("log")
+    axis = ax.yaxis if which == "y" else ax.xaxis
+
+    def label(v, _):
+        lo, hi = sorted(axis.get_view_interval())
+        decade = abs(math.log10(v) - round(math.log10(v))) < 1e-9
+        return f"{v:g}" if decade or (lo > 0 and hi / lo < 10 ** 2.5) else ""
+
+    axis.set_major_locator(LogLocator(base=10))
+    axis.set_minor_locator(LogLocator(base=10, subs=(2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(label))
+    axis.set_minor_formatter(FuncFormatter(label))
 
 
 def shades(robot: str, count: int) -> list:
@@ -83,7 +104,7 @@ def score_spectra(result: dict):
                 ax.axvline(n - d + 0.5, color=col, ls=style, lw=lw, alpha=0.9)
         ax.set_title(FAMILIES[fam].label, fontsize=8)
         ax.set_xticks([1, n // 2, n])
-        ax.set_yscale("log")
+        _log_axis(ax, "y")
     axes[0].set_ylabel("σ_i")
     fig.tight_layout()
     return fig
@@ -107,7 +128,7 @@ def id_sweep(result: dict, which: str):
         ax.axhline(result["families"][fam]["analytic_id"], ls="--", color="0.4", lw=1)
         ax.axvline(result["params"][which], ls=":", color="0.5", lw=0.8)
         if which == "K":
-            ax.set_xscale("log")
+            _log_axis(ax, "x")
         ax.set_title(FAMILIES[fam].label, fontsize=8)
         ax.set_xlabel(which)
     axes[0].set_ylabel("d̂")
@@ -131,7 +152,7 @@ def interp_sweep(result: dict):
         for i, p in enumerate(result["params"]["percentiles"]):
             ax.plot(sw["t_bar"], med[:, i], color=cols[i], lw=1.2, label=f"{p:g}th pct")
         ax.axvline(e["t_bar"], ls=":", color="0.4", lw=0.8)
-        ax.set_yscale("log")
+        _log_axis(ax, "y")
         ax.set_title(FAMILIES[fam].label, fontsize=8)
         ax.set_xlabel("t̄")
         ax.text(0.02, 0.02, "deg" if sw["metric"] == "orn_deg" else "mm", transform=ax.transAxes, fontsize=7)
@@ -192,7 +213,7 @@ def se3_branch(result: dict, robot_obj):
     ax.plot(a, e["rho_alpha"]["median"], color=col)
     ax.fill_between(a, e["rho_alpha"]["p2_5"], e["rho_alpha"]["p97_5"], color=col, alpha=0.2, lw=0)
     ax.axvline(0.5, ls=":", color="0.4", lw=0.8)
-    ax.set_yscale("log")
+    _log_axis(ax, "y")
     ax.set_xlabel("α")
     ax.set_ylabel("ρ(α) [rad / latent unit]")
     for j, path in enumerate(np.array(e.get("widest_paths", []))[:4]):
@@ -229,7 +250,7 @@ def id_vs_interp(id_result: dict, interp_result: dict, families=("plane", "posit
         med = np.array(e["sweep"]["median"])
         for i in range(med.shape[1]):
             axes[1, j].plot(e["sweep"]["t_bar"], med[:, i], color=cols[i], lw=1.1)
-        axes[1, j].set_yscale("log")
+        _log_axis(axes[1, j], "y")
         for ax in axes[:, j]:
             if diverge is not None:
                 ax.axvline(diverge, ls=":", color="0.3", lw=0.9)
@@ -258,11 +279,20 @@ def size_sweep(result: dict):
                 continue
             ax.plot(e["sizes"], v, marker=markers[fam], ms=3.5, lw=1.2, color=cols[e["k"]],
                     ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={e['k']})")
+        sizes = result["params"]["sizes"]
         ax.set_xscale("log")
-        ax.set_yscale("log")
+        ax.set_xticks(sizes, [f"{n:,}" for n in sizes])
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+        _log_axis(ax, "y")
         ax.set_xlabel("training configurations N")
         ax.set_ylabel(_metric_label(metric))
     axes[0].set_title(f"{ROBOTS[robot].label}: per-family models", fontsize=9)
-    axes[1].legend(fontsize=6.5, frameon=False, loc="center left", bbox_to_anchor=(1.0, 0.5))
+    handles = {}
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(lab, h)
+    order = [f"{FAMILIES[f].label} (k={fams[f]['k']})" for f in FAMILY_NAMES if f in fams]
+    axes[1].legend([handles[o] for o in order if o in handles], [o for o in order if o in handles], fontsize=6.5,
+                   frameon=False, loc="center left", bbox_to_anchor=(1.0, 0.5))
     fig.tight_layout()
     return fig

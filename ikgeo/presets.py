@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 
 from ikgeo._checks import check_choice
 from ikgeo.diffusion.model import ModelConfig
@@ -74,10 +74,24 @@ class Preset:
 
 
 def content_hash(obj) -> str:
-    """Stable 16-hex-digit sha256 of a dataclass (or any JSON-able object)."""
-    payload = asdict(obj) if hasattr(obj, "__dataclass_fields__") else obj
-    text = json.dumps(payload, sort_keys=True, default=str, separators=(",", ":"))
+    """Stable 16-hex-digit sha256 of a dataclass (or any JSON-able object).
+
+    A dataclass field whose metadata sets ``omit_if_default`` is left out while it holds its
+    default, so adding such a field does not change the hash of existing presets.
+    """
+    text = json.dumps(_hash_payload(obj), sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _hash_payload(obj):
+    if hasattr(obj, "__dataclass_fields__"):
+        return {f.name: _hash_payload(getattr(obj, f.name)) for f in fields(obj)
+                if not (f.metadata.get("omit_if_default") and getattr(obj, f.name) == f.default)}
+    if isinstance(obj, (list, tuple)):
+        return [_hash_payload(v) for v in obj]
+    if isinstance(obj, dict):
+        return {k: _hash_payload(v) for k, v in obj.items()}
+    return obj
 
 
 def _families(**rows: tuple[int, int | None, int]) -> tuple[tuple[str, FamilySampling], ...]:

@@ -1,8 +1,9 @@
 """nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
-their own outputs (tables, numbers, text). CI checks the intrinsic-dimension page of each robot;
-``make check-book`` checks every page."""
+their own outputs (tables, numbers, text). CI checks the intrinsic-dimension and size-ablation
+pages of each robot; ``make check-book`` checks every page."""
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -12,7 +13,11 @@ from ikgeo import data
 from ikgeo.paths import REPO
 
 BOOK = REPO / "book" / "results"
-CI_PAGES = ["intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb"]
+CI_PAGES = ["intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb",
+            "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb"]
+# results a page reads rather than recomputes (the size ablation's sweep takes about an hour;
+# its page also sums the other robot's cell times)
+READS = {"size_ablation": ["size_ablation.json"]}
 
 
 @pytest.mark.parametrize("page", CI_PAGES)
@@ -21,6 +26,11 @@ def test_committed_page_reproduces(page, tmp_path):
     assert nb.exists(), f"{nb} is missing: run `python -m ikgeo run` and commit book/results/"
     robot = page.rsplit("_", 1)[1].removesuffix(".ipynb")
     data.build(robot, "cpu", "eval", progress=False)  # the held-out sets the page reads (cached after the first build)
+    section = page.rsplit("_", 1)[0]
+    for name in READS.get(section, []):
+        for r in ("ur5", "panda"):
+            (tmp_path / "results" / "cpu" / r).mkdir(parents=True, exist_ok=True)
+            shutil.copy(REPO / "results" / "cpu" / r / name, tmp_path / "results" / "cpu" / r / name)
     env = {**os.environ, "IKGEO_RESULTS": str(tmp_path / "results")}
     proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env",
                            "-p", "no:cacheprovider", str(nb)], cwd=REPO, env=env, capture_output=True, text=True)

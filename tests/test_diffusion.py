@@ -161,3 +161,25 @@ def test_cli_train_and_samples_at_smoke(models, tmp_path, monkeypatch):
     fams = report["families"]
     assert fams["plane"]["orn_deg"] is None and fams["orientation"]["pos_mm"] is None
     assert fams["se3"]["pos_mm"] > 0 and fams["se3"]["paper_pos_mm"] == 12.0
+
+
+def test_warm_restart_schedule_keeps_the_first_cycle():
+    """A restart appended to a cosine schedule leaves every earlier step's lr (and the preset hash
+    of schedules without restarts) unchanged, and starts a new warm-up + decay at its step."""
+    import dataclasses
+
+    from ikgeo.diffusion.train import TrainConfig
+    from ikgeo.presets import _hash_payload, content_hash
+
+    base = TrainConfig(steps=600, lr=1e-3, lr_schedule="cosine", lr_warmup=10, lr_final_frac=0.05)
+    ext = dataclasses.replace(base, steps=1000, restarts=((600, 3e-4),))
+    assert [base.lr_at(s) for s in range(600)] == [ext.lr_at(s) for s in range(600)]
+    assert ext.lr_at(609) == pytest.approx(3e-4) and ext.lr_at(999) == pytest.approx(0.05 * 3e-4, rel=1e-3)
+    assert max(ext.lr_at(s) for s in range(600, 1000)) == pytest.approx(3e-4)
+    assert content_hash(base) != content_hash(ext)
+    assert "restarts" not in _hash_payload(base) and "restarts" in _hash_payload(ext)  # old hashes unchanged
+    for bad in (((0, 1e-3),), ((700, 1e-3), (650, 1e-3)), ((1000, 1e-3),)):
+        with pytest.raises(ValueError, match="restarts"):
+            dataclasses.replace(ext, restarts=bad)
+    with pytest.raises(ValueError, match="restarts"):
+        TrainConfig(restarts=((10, 1e-3),))  # constant schedule

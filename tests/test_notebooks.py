@@ -58,3 +58,15 @@ def test_bad_parameter_fails_in_first_cell(smoke_env):
 def test_unknown_section():
     with pytest.raises(ValueError, match="section must be one of"):
         book.execute(["interpolation_typo"], ["ur5"], "smoke")
+
+
+def test_parallel_execution_reports_a_notebook_error(smoke_env):
+    """Two notebooks at once (one kernel per process): a failing one raises its own error, and no page is left."""
+    import papermill as pm
+
+    with pytest.raises(pm.PapermillExecutionError, match="t must be in 1…99"):
+        book.execute(["intrinsic_dimension"], ["ur5", "panda"], "smoke", parameters={"t": 0},
+                     out_dir=smoke_env / "bad2", progress=False, jobs=2)
+    assert not list((smoke_env / "bad2").glob("*.ipynb"))
+    with pytest.raises(ValueError, match="jobs must be a positive integer"):
+        book.execute(["intrinsic_dimension"], ["ur5"], "smoke", jobs=0)

@@ -14,7 +14,9 @@ Keys:
 
 t̄ per condition ("auto"): the grid value with the lowest median straight-line error of
 the decoded paths (endpoints included), i.e. the noise level at which the inverted
-endpoints and their interpolants are best preserved.
+endpoints and their interpolants are best preserved. The sweep over the t̄ grid runs on
+the first ``sweep_targets`` targets of each family (all of them when None), on a
+coarser α grid and without derivatives; the chosen t̄ is then run on all targets.
 """
 
 from __future__ import annotations
@@ -50,8 +52,8 @@ def _primary(fam) -> str:
 
 
 def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21, targets: int | None = None,
-                            seed: int = 0, t_bar_grid=T_BAR_GRID, sweep_alpha: int = 7, refine: int = 0,
-                            write: bool = True, progress: bool = True) -> dict:
+                            seed: int = 0, t_bar_grid=T_BAR_GRID, sweep_alpha: int = 7, sweep_targets: int | None = 10,
+                            refine: int = 0, write: bool = True, progress: bool = True) -> dict:
     """Every number of the interpolation section for one robot (see the module docstring)."""
     from tqdm.auto import tqdm
 
@@ -69,12 +71,16 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
         raise ValueError(f"t_bar must be 'auto' or an integer in 1…{T - 1}, got {t_bar!r}")
     if isinstance(n_alpha, bool) or not isinstance(n_alpha, int) or n_alpha < 2:
         raise ValueError(f"n_alpha must be an integer ≥ 2, got {n_alpha!r}")
+    if sweep_targets is not None and (isinstance(sweep_targets, bool) or not isinstance(sweep_targets, int)
+                                      or sweep_targets < 1):
+        raise ValueError(f"sweep_targets must be None or an integer ≥ 1, got {sweep_targets!r}")
     ev = data.build(robot, preset, "eval", progress=progress)
     targets = targets or preset.data.eval_targets
     rng = np.random.default_rng(seed)
     grid = [g for g in t_bar_grid if g <= T - 1] if t_bar == "auto" else [t_bar]
     result = {"params": {"robot": robot.name, "preset": preset.name, "t_bar": t_bar, "t_bar_grid": list(grid),
-                         "n_alpha": n_alpha, "targets": targets, "percentiles": list(PERCENTILES), "seed": seed,
+                         "n_alpha": n_alpha, "targets": targets, "sweep_targets": sweep_targets,
+                         "percentiles": list(PERCENTILES), "seed": seed,
                          "refine": refine, "checkpoint_step": tm.step}, "families": {}}
     for fam_name in tqdm(FAMILY_NAMES, desc=f"interpolation {robot.name}", disable=not progress):
         fam = get_family(fam_name)
@@ -84,9 +90,11 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
         constraints = [ev.constraint(t) for t in tids]
         pairs = np.stack([chosen[t][0] for t in tids])  # (G,P,2,n)
         conds = ev.target_condition[tids]  # (G,15)
-        run = lambda tb, **kw: diagnostics(tm, robot, constraints, pairs, conds, tb, refine=refine, **kw)  # noqa: E731
-        # t̄ sweep (no derivatives, coarser α grid), all targets of the family in one batch per t̄
-        sweep = {tb: run(tb, n_alpha=sweep_alpha, derivatives=False)[key] for tb in grid}  # (G,P,A)
+        run = lambda tb, g=slice(None), **kw: diagnostics(tm, robot, constraints[g], pairs[g], conds[g], tb,  # noqa: E731
+                                                          refine=refine, **kw)
+        # t̄ sweep (no derivatives, coarser α grid, the first sweep_targets targets in one batch per t̄)
+        sub = slice(None, sweep_targets)
+        sweep = {tb: run(tb, sub, n_alpha=sweep_alpha, derivatives=False)[key] for tb in grid}  # (G',P,A)
         medians = {tb: float(np.nanmedian(e)) for tb, e in sweep.items()}
         tb = min(medians, key=medians.get) if t_bar == "auto" else t_bar
         lin = run(tb, n_alpha=n_alpha)

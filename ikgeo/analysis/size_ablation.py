@@ -203,6 +203,7 @@ def collect(robot: str, preset: str = "cpu", write: bool = True) -> dict:
                          "model": asdict(abl.model), "train": asdict(abl.train),
                          "samples_per_target": abl.samples_per_target, "seed": abl.seed},
               "families": fams}
+    result = json.loads(json.dumps(result))  # JSON-native (tuples → lists): what is returned is what is written
     if write:
         write_results(preset, rob.name, "size_ablation", result)
     return result
@@ -222,7 +223,10 @@ def _gain(entry: dict, metric: str | None = None) -> float:
 def findings(result: dict) -> list[dict]:
     """The paper's qualitative findings (Appendix ``app:samples``), each tested on one robot's results.
 
-    Returns ``[{"claim", "holds" (bool), "evidence" (str)}]``. The tests, on the primary
+    Returns ``[{"claim", "holds" (bool), "evidence" (str), "undertrained" (families)}]``.
+    ``undertrained`` lists the families the claim rests on whose largest per-family model is
+    more than ``UNDERTRAINED_RATIO`` × the jointly-trained model's error on some metric: there
+    the verdict measures the training budget rather than the data. The tests, on the primary
     error (position where fixed, else orientation), with gain = error(N_min)/error(N_max):
     low-codimension (k ≤ 2) families gain less than every k = 4 family; k = 4 families
     reach their lowest error at the largest N with gain ≥ 1.5; Franka SE(3) orientation
@@ -232,6 +236,7 @@ def findings(result: dict) -> list[dict]:
     """
     fams = result["families"]
     robot = result["params"]["robot"]
+    under = undertrained(result)
     low = {f: _gain(e) for f, e in fams.items() if e["k"] <= 2}
     high = {f: _gain(e) for f, e in fams.items() if e["k"] == 4}
     fmt = lambda d: ", ".join(f"{f} {g:.2f}×" for f, g in d.items())  # noqa: E731
@@ -268,4 +273,31 @@ def findings(result: dict) -> list[dict]:
                 "holds": have_joint and not worse,
                 "evidence": ("no samples.json of the jointly-trained model" if not have_joint else
                              "joint lower everywhere" if not worse else "not lower on: " + "; ".join(worse))})
+    scopes = [set(low) | set(high), set(high), {"se3"} | (set(low) if robot == "panda" else set()), set(fams)]
+    for claim, scope in zip(out, scopes):
+        claim["undertrained"] = [f for f in fams if f in scope and f in under]
     return out
+
+
+UNDERTRAINED_RATIO = 5.0
+
+
+def undertrained(result: dict, ratio: float = UNDERTRAINED_RATIO) -> list[str]:
+    """Families whose largest per-family model errs more than ``ratio`` × the jointly-trained model (any metric)."""
+    out = []
+    for f, e in result["families"].items():
+        joint = e["joint"] or {}
+        if any(e[m][-1] is not None and joint.get(m) and e[m][-1] > ratio * joint[m] for m in ("pos_mm", "orn_deg")):
+            out.append(f)
+    return out
+
+
+def random_rotation_median_deg() -> float:
+    """Median geodesic angle (°) between a fixed rotation and a uniformly random one.
+
+    The angle θ of a Haar-random rotation has density (1 − cos θ)/π on [0, π]; the median
+    solves (θ − sin θ)/π = 1/2.
+    """
+    from scipy.optimize import brentq
+
+    return float(np.degrees(brentq(lambda th: (th - np.sin(th)) / np.pi - 0.5, 0.0, np.pi)))

@@ -17,7 +17,7 @@ import math
 import os
 import platform
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -53,15 +53,31 @@ class TrainConfig:
     checkpoint_every: int = 5_000
     log_every: int = 100
     eval_every: int = 0  # steps between sample-error evaluations on held-out targets (0 = never)
+    # warm restarts of the cosine schedule: ((start step, peak lr), ...) in increasing step order;
+    # each cycle runs to the next start (or ``steps``) with its own warm-up and decay to
+    # lr_final_frac · its peak. Empty: one cycle over all ``steps``.
+    restarts: tuple[tuple[int, float], ...] = field(default=(), metadata={"omit_if_default": True})
+
+    def __post_init__(self):
+        starts = [s for s, _ in self.restarts]
+        if self.restarts and (self.lr_schedule != "cosine" or starts != sorted(set(starts))
+                              or not 0 < starts[0] <= starts[-1] < self.steps):
+            raise ValueError(f"restarts must be increasing start steps in 1…{self.steps - 1} of a cosine schedule, "
+                             f"got {self.restarts!r}")
 
     def lr_at(self, step: int) -> float:
         """Learning rate at optimisation step ``step`` (0-based)."""
         if self.lr_schedule == "constant":
             return self.lr
+        cycles = [(0, self.lr), *self.restarts]
+        i = max(j for j, (s, _) in enumerate(cycles) if step >= s)
+        start, peak = cycles[i]
+        end = cycles[i + 1][0] if i + 1 < len(cycles) else self.steps
+        step, length = step - start, end - start
         if step < self.lr_warmup:
-            return self.lr * (step + 1) / self.lr_warmup
-        frac = (step - self.lr_warmup) / max(1, self.steps - self.lr_warmup)
-        return self.lr * (self.lr_final_frac + (1 - self.lr_final_frac) * 0.5 * (1 + math.cos(math.pi * min(frac, 1.0))))
+            return peak * (step + 1) / self.lr_warmup
+        frac = (step - self.lr_warmup) / max(1, length - self.lr_warmup)
+        return peak * (self.lr_final_frac + (1 - self.lr_final_frac) * 0.5 * (1 + math.cos(math.pi * min(frac, 1.0))))
 
 
 def model_dir(robot: str, preset_name: str) -> Path:
