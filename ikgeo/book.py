@@ -74,17 +74,11 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
 def _execute_one(section: str, robot: str, preset: str, parameters: dict, out_dir: str, threads: int) -> Path:
     """Execute one section for one robot into ``out_dir/<section>_<robot>.ipynb`` (atomic: a failed run writes
     nothing), its kernel limited to ``threads`` threads."""
+    from unittest import mock
+
     env = {k: str(threads) for k in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
-    saved = {k: os.environ.get(k) for k in env}
-    os.environ.update(env)  # the kernel inherits this process's environment; restored below
-    try:
+    with mock.patch.dict(os.environ, env):  # the kernel inherits this process's environment, restored after
         return _execute_into(section, robot, preset, parameters, Path(out_dir))
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def _execute_into(section: str, robot: str, preset: str, parameters: dict, out_dir: Path) -> Path:
