@@ -18,6 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from ikgeo.paths import write_json
+
 DEFAULTS = {"interpolation": {"targets": 10, "sweep_targets": 5},
             "intrinsic_dimension": {"K": 20, "baseline_samples": 100}}
 
@@ -54,8 +56,7 @@ def main() -> None:
     print(f"{args.section} ({args.preset}, {params}), both robots on {os.cpu_count()} cores: one kernel at a time "
           f"{walls[1]:.0f} s, two at once {walls[2]:.0f} s -> {walls[1] / walls[2]:.2f}x")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=2) + "\n")
+        write_json(args.json, out, indent=2)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,6 @@ in one process on one thread, best of ``--repeat`` runs:
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import time
 from pathlib import Path
@@ -25,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import ikgeo
+from ikgeo.paths import write_json
 
 
 def bench(robot, poses: int, repeat: int, seed: int = 0) -> dict:
@@ -83,8 +83,7 @@ def main() -> None:
               f"({r['solutions_per_pose']:.2f} per pose); ikgeo / bare time = {r['slowdown_vs_bare']:.2f}; "
               f"EAIK call alone {r['eaik_call_only_seconds']:.3f} s vs ikgeo {r['ikgeo_seconds']:.3f} s")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=2) + "\n")
+        write_json(args.json, out, indent=2)
 
 
 if __name__ == "__main__":

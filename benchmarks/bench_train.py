@@ -20,6 +20,7 @@ from pathlib import Path
 import torch
 
 import ikgeo
+from ikgeo.paths import write_json
 from ikgeo.diffusion.schedule import Schedule
 from ikgeo.diffusion.train import train
 
@@ -73,8 +74,7 @@ def main() -> None:
     print(f"{args.robot} {args.preset} ({params / 1e6:.2f}M params, {args.threads} threads): bare "
           f"{bare:.2f} steps/s, training loop {loop:.2f} steps/s = {100 * loop / bare:.0f} % of bare")
     if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(out, indent=2) + "\n")
+        write_json(args.json, out, indent=2)
 
 
 if __name__ == "__main__":
