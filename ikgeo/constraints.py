@@ -56,6 +56,20 @@ class Family:
         return self.m[3:].index(0) if self.orientation_mode == "axis" else None
 
     @property
+    def residual_labels(self) -> tuple[str, ...]:
+        """Short names (k,) of the rows of h_c, in order: ``p_x`` … for position rows,
+        ``rot x*`` … (rotation about a target axis) for a fixed R, ``tilt e_z→x*`` … (the
+        fixed body axis leaning toward a target axis) for an axis constraint."""
+        xyz = "xyz"
+        labels = [f"p_{xyz[i]}" for i in self.position_axes]
+        if self.orientation_mode == "full":
+            labels += [f"rot {a}*" for a in xyz]
+        elif self.orientation_mode == "axis":
+            j = self.free_axis
+            labels += [f"tilt e_{xyz[j]}→{xyz[a]}*" for a in range(3) if a != j]
+        return tuple(labels)
+
+    @property
     def k(self) -> int:
         """Codimension: the number of scalar constraints, ‖m‖₁."""
         return sum(self.m)

@@ -10,7 +10,7 @@ import numpy as np
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
-__all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
+__all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "score_anatomy", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
            "se3_branch", "id_vs_interp", "size_sweep"]
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9, "axes.spines.top": False,
@@ -106,6 +106,43 @@ def score_spectra(result: dict):
         ax.set_xticks([1, n // 2, n])
         _log_axis(ax, "y")
     axes[0].set_ylabel("σ_i")
+    fig.tight_layout()
+    return fig
+
+
+def score_anatomy(result: dict):
+    """The learned score's RMS strength along every analytic direction, per family: off-torus
+    (grey), constraint rows (robot colour) and tangent (open), with the exact score's normal
+    strength 1/√(1−ᾱ_t) dashed; below each family its contrast and share of exact samples."""
+    robot = result["params"]["robot"]
+    col = robot_colour(robot)
+    fig, ax = plt.subplots(figsize=(8.0, 3.1))
+    ideal = None
+    for i, fam in enumerate(FAMILY_NAMES):
+        a = result["families"][fam]["score_anatomy"]
+        ideal = a["ideal_normal"]
+        for values, dx, style in ((a["off_torus"], -0.22, {"color": "0.55", "marker": "o"}),
+                                  (a["constraint_rows"], 0.0, {"color": col, "marker": "s"}),
+                                  (a["tangent"], 0.22, {"markerfacecolor": "white", "markeredgecolor": col, "marker": "D"})):
+            if values:
+                ax.plot(np.full(len(values), i + dx), values, ls="none", ms=4, **style)
+    ax.axhline(ideal, color="0.3", ls="--", lw=0.8)
+    ax.plot([], [], ls="none", color="0.55", marker="o", ms=4, label="off-torus (n)")
+    ax.plot([], [], ls="none", color=col, marker="s", ms=4, label="constraint rows (k)")
+    ax.plot([], [], ls="none", markerfacecolor="white", markeredgecolor=col, marker="D", ms=4, label="tangent (n − k)")
+    ax.plot([], [], color="0.3", ls="--", lw=0.8, label="exact score, normal")
+    labels = []
+    for fam in FAMILY_NAMES:
+        e = result["families"][fam]
+        c = e["score_anatomy"]["contrast"]
+        labels.append(f"{FAMILIES[fam].label}\ncontrast {'–' if c is None else f'{c:.1f}'}\n"
+                      f"exact {100 * e['exact_fraction']:.0f} %")
+    ax.set_xticks(range(len(FAMILY_NAMES)), labels, fontsize=7)
+    _log_axis(ax, "y")
+    ax.set_ylabel("RMS of uᵀs over K")
+    ax.set_title(f"{ROBOTS[robot].label}: where the learned score points (t = {result['params']['t']}, "
+                 f"K = {result['params']['K']})", fontsize=9)
+    ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.32), frameon=False)
     fig.tight_layout()
     return fig
 

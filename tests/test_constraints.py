@@ -121,3 +121,43 @@ def test_bad_target():
         ikgeo.Constraint("plane", np.array([0, 0, np.nan]), np.eye(3))
     with pytest.raises(ValueError, match="not a rotation matrix"):
         ikgeo.Constraint("plane", np.zeros(3), np.diag([1.0, 1.0, -1.0]))
+
+
+class _PoseRobot:
+    """A stand-in robot whose FK returns one fixed pose, to probe residual rows directly."""
+
+    n = 1
+
+    def __init__(self, p, R):
+        self.p, self.R = p, R
+
+    def fk(self, q):
+        return np.repeat(self.p[None], len(q), 0), np.repeat(self.R[None], len(q), 0)
+
+
+@pytest.mark.parametrize("family", list(ikgeo.FAMILIES))
+def test_residual_labels_name_the_rows(family):
+    """Moving the pose along what a label names moves that residual row, and only that one."""
+    from scipy.spatial.transform import Rotation
+
+    fam = ikgeo.FAMILIES[family]
+    R_star = Rotation.from_euler("xyz", [0.3, -0.5, 1.1]).as_matrix()
+    p_star = np.array([0.2, -0.1, 0.4])
+    con = ikgeo.Constraint(family, p_star, R_star)
+    labels = fam.residual_labels
+    assert len(labels) == fam.k
+    d = 1e-4
+    for i, label in enumerate(labels):
+        p, R = p_star.copy(), R_star.copy()
+        if label.startswith("p_"):
+            p["xyz".index(label[2])] += d
+        elif label.startswith("rot "):
+            R = R_star @ Rotation.from_rotvec(d * np.eye(3)["xyz".index(label[4])]).as_matrix()
+        else:  # tilt e_j→a*: rotate about the third body axis so that e_j leans toward e_a
+            j, a = "xyz".index(label[7]), "xyz".index(label[9])
+            axis = np.cross(np.eye(3)[j], np.eye(3)[a])
+            R = R_star @ Rotation.from_rotvec(d * axis).as_matrix()
+        h = con.residual(_PoseRobot(p, R), np.zeros(1))
+        expected = np.zeros(fam.k)
+        expected[i] = d
+        np.testing.assert_allclose(h, expected, atol=1e-8, err_msg=label)

@@ -85,3 +85,53 @@ def test_bad_t_and_K(kwargs, match):
     with pytest.raises(ValueError, match=match):
         score_svd(model, s, torch.zeros(1, 3, dtype=torch.float64), torch.zeros(1, 15, dtype=torch.float64),
                   **({"t": 15, "K": 10} | kwargs))
+
+
+@pytest.mark.parametrize("n, k", [(7, 4), (6, 2), (6, 6)])
+def test_score_anatomy_recovers_known_strengths(n, k):
+    """A score matrix built with strength 9 off the torus, 7 along the constraint rows and 2
+    along the tangent (bases from independent formulas) is read back exactly."""
+    from scipy.linalg import null_space
+
+    from ikgeo.analysis.score_anatomy import score_anatomy
+
+    rng = np.random.default_rng(0)
+    B, K = 4, 40
+    q = rng.uniform(-np.pi, np.pi, (B, n))
+    D = rng.normal(size=(B, k, n))
+    std = rng.uniform(0.3, 1.0, 2 * n)
+    Z = np.linalg.qr(rng.normal(size=(K, K)))[0].T * np.sqrt(K)  # orthogonal rows, |row|² = K
+    S = np.zeros((B, 2 * n, K))
+    for b in range(B):
+        J = np.zeros((2 * n, n))
+        J[np.arange(n), np.arange(n)] = np.cos(q[b]) / std[:n]
+        J[n + np.arange(n), np.arange(n)] = -np.sin(q[b]) / std[n:]
+        off = np.zeros((2 * n, n))  # per joint, the in-plane direction orthogonal to J's column
+        off[np.arange(n), np.arange(n)] = np.sin(q[b]) / std[n:]
+        off[n + np.arange(n), np.arange(n)] = np.cos(q[b]) / std[:n]
+        off /= np.linalg.norm(off, axis=0)
+        rows = np.linalg.qr(J @ np.linalg.solve(J.T @ J, D[b].T))[0]  # span of the row gradients
+        blocks = [(9.0, off), (7.0, rows)]
+        if k < n:
+            blocks.append((2.0, np.linalg.qr(J @ null_space(D[b]))[0]))
+        used = 0
+        for amp, basis in blocks:
+            m = basis.shape[1]
+            S[b] += amp * basis @ Z[used:used + m]
+            used += m
+    a = score_anatomy(S, q, D, std)
+    np.testing.assert_allclose(a["off_torus"], 9.0, rtol=1e-9)
+    np.testing.assert_allclose(a["constraint_rows"], 7.0, rtol=1e-9)
+    if k < n:
+        assert a["tangent"].shape == (B, n - k)
+        np.testing.assert_allclose(a["tangent"], 2.0, rtol=1e-9)
+        np.testing.assert_allclose(a["contrast"], 3.5, rtol=1e-9)
+    else:
+        assert a["tangent"].shape == (B, 0) and np.all(np.isinf(a["contrast"]))
+
+
+def test_score_anatomy_refuses_mismatched_shapes():
+    from ikgeo.analysis.score_anatomy import score_anatomy
+
+    with pytest.raises(ValueError, match=r"expected S \(B,2n,K\)"):
+        score_anatomy(np.zeros((2, 12, 5)), np.zeros((2, 7)), np.zeros((2, 3, 7)), np.ones(14))

@@ -34,9 +34,12 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         injected = next(c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", []))
         assert "remove-cell" in injected.metadata["tags"]
         assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
-                                                 "mle_nn10", "pca90", "pca99", "twonn"}
+                                                 "mle_nn10", "pca90", "pca99", "twonn", "exact_fraction",
+                                                 "score_anatomy"}
+        anatomy = res["families"]["plane"]["score_anatomy"]
+        assert len(anatomy["constraint_rows"]) == 1 and len(anatomy["tangent"]) == 5  # UR5 plane: k = 1, n − k = 5
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == {"intrinsic_dimension": 4, "interpolation": 5, "size_ablation": 1}[section]
+    assert pngs == {"intrinsic_dimension": 5, "interpolation": 5, "size_ablation": 1}[section]
     if section == "size_ablation":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "size_ablation.json").read_text())
         assert set(res["families"]["se3"]) >= {"sizes", "pos_mm", "orn_deg", "joint", "k", "analytic_id"}

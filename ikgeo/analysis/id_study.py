@@ -8,6 +8,12 @@ Results are written to ``results/<preset>/<robot>/intrinsic_dim.json``; keys:
 * ``families.<family>``: ``analytic_id`` (n − rank Dh_c), ``score_svd``,
   ``score_svd_dagger``, ``mle_nn2``, ``mle_nn10``, ``pca90``, ``pca99``, ``twonn``
   (medians over targets), ``per_target`` (the per-target medians of every estimator),
+  ``exact_fraction`` (share of single samples, not target medians, whose Score-SVD† equals
+  ``analytic_id``), ``score_anatomy`` (medians over samples of the score's RMS strength
+  along each analytic direction, :func:`ikgeo.analysis.score_anatomy.score_anatomy`:
+  ``constraint_rows`` (k,), ``off_torus`` (n,), ``tangent`` (n−k,), ``contrast`` (weakest
+  normal / strongest tangent; null where there is no tangent direction), and
+  ``ideal_normal`` = 1/√(1−ᾱ_t), the RMS of an exact score along a normal direction),
   ``ci`` (95 % bootstrap CIs of the median over targets), ``spectrum_mean`` /
   ``spectrum_sd`` (n,), ``valid_fraction`` (of model samples used by the baselines);
 * ``t_sweep`` / ``K_sweep``: ``values`` and, per family, ``score_svd`` / ``score_svd_dagger``
@@ -23,6 +29,7 @@ import torch
 from scipy.stats import bootstrap
 
 from ikgeo.analysis.intrinsic_dim import score_svd
+from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 
 __all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG"]
@@ -135,6 +142,9 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         res = score_svd(tm.denoiser, tm.schedule, x0.reshape(T * S, -1), c.reshape(T * S, 15), t=t, K=K, generator=gen)
         c0 = Constraint(fam, ev.target_p[tids[0]], ev.target_R[tids[0]])
         analytic = robot.n - int(np.linalg.matrix_rank(c0.jacobian(robot, q[0, 0]), tol=1e-6))
+        D = np.concatenate([Constraint(fam, ev.target_p[tid], ev.target_R[tid]).jacobian(robot, q[i])
+                            for i, tid in enumerate(tids)])  # (T·S,k,n), one batched call per target
+        anatomy = score_anatomy(res["score_matrix"], q.reshape(-1, n), D, tm.normalizer.std)
         per_target = {"score_svd": np.median(res["d_score_svd"].reshape(T, S), axis=1),
                       "score_svd_dagger": np.median(res["d_score_svd_dagger"].reshape(T, S), axis=1)}
         # baselines on valid model samples, per target
@@ -158,6 +168,12 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         entry["spectrum_mean"] = sv.mean(axis=0).tolist()
         entry["spectrum_sd"] = sv.std(axis=0).tolist()
         entry["valid_fraction"] = valid_total / (len(tids) * baseline_samples)
+        entry["exact_fraction"] = float(np.mean(res["d_score_svd_dagger"] == analytic))
+        contrast = anatomy["contrast"]
+        entry["score_anatomy"] = {
+            **{key: np.median(anatomy[key], axis=0).tolist() for key in ("constraint_rows", "off_torus", "tangent")},
+            "contrast": float(np.median(contrast)) if np.isfinite(contrast).all() else None,
+            "ideal_normal": float(1 / (1 - tm.schedule.alpha_bar[t]) ** 0.5)}
         result["families"][fam] = entry
         result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", gen)
         result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", gen)

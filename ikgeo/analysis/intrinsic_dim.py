@@ -62,12 +62,13 @@ def score_svd(denoiser, schedule, x0: torch.Tensor, c: torch.Tensor, t: int = 15
               generator: torch.Generator | None = None) -> dict:
     """Score-SVD at samples x0 (B,n) with conditions c (B,15).
 
-    Returns ``d_score_svd`` (B,), ``d_score_svd_dagger`` (B,) and ``singular_values`` (B,n)
-    (descending, of S at each sample).
+    Returns ``d_score_svd`` (B,), ``d_score_svd_dagger`` (B,), ``singular_values`` (B,n)
+    (descending, of S at each sample) and ``score_matrix`` S (B,n,K) float64 numpy.
     """
     S = score_matrix(denoiser, schedule, x0, c, t, K, generator)
-    sv = torch.linalg.svdvals(S.double()).cpu().numpy()
+    S = S.double().cpu()
+    sv = torch.linalg.svdvals(S).numpy()
     if sv.shape[-1] < x0.shape[-1]:  # K < n: rank-limited, pad with zeros
         sv = np.concatenate([sv, np.zeros(sv.shape[:-1] + (x0.shape[-1] - sv.shape[-1],))], axis=-1)
     return {"d_score_svd": gap_estimate(sv, dagger=False), "d_score_svd_dagger": gap_estimate(sv, dagger=True),
-            "singular_values": sv}
+            "singular_values": sv, "score_matrix": S.numpy()}
