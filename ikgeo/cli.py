@@ -109,8 +109,10 @@ def _samples(args) -> int:
         for fam in FAMILY_NAMES:
             r, p = res[fam], ref[fam]["joint"]
             report["families"][fam] = {"pos_mm": r["pos_mm"], "orn_deg": r["orn_deg"], "samples": r["samples"],
-                                       "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"]}
-            print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(p['pos_mm']):>7} {fmt(r['orn_deg']):>8} {fmt(p['orn_deg']):>7}")
+                                       "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"], "rows": r["rows"]}
+            rows = ", ".join(f"{k} {v:.2f}" for k, v in r["rows"].items())
+            print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(p['pos_mm']):>7} {fmt(r['orn_deg']):>8} {fmt(p['orn_deg']):>7}"
+                  f"   per row: {rows}")
         out = results_dir(preset.name, name) / "samples.json"
         write_json(out, report, indent=2)
         print(f"written {out}")

@@ -161,3 +161,30 @@ def test_residual_labels_name_the_rows(family):
         expected = np.zeros(fam.k)
         expected[i] = d
         np.testing.assert_allclose(h, expected, atol=1e-8, err_msg=label)
+
+
+@pytest.mark.parametrize("family", ["plane", "line+orientation", "se3"])
+def test_row_errors_in_mm_and_degrees(robot, family, rng):
+    """target_row_errors: zero on the manifold; off it, its rows agree with Constraint.errors
+    (position rows are the mm error, orientation rows combine to the angle error)."""
+    from ikgeo.diffusion.evaluate import target_row_errors
+
+    q0 = robot.random_configurations(1, rng)
+    con = ikgeo.Constraint(family, *[a[0] for a in robot.fk(q0)])
+
+    class _Eval:  # one target: the constraint above
+        def constraint(self, t):
+            return con
+
+    exact = target_row_errors(robot, _Eval(), np.array([0]), q0[None])
+    np.testing.assert_allclose(exact, 0.0, atol=1e-6)
+    q = q0 + rng.normal(scale=0.01, size=(5, robot.n))
+    rows = target_row_errors(robot, _Eval(), np.array([0]), q[None])
+    assert rows.shape == (5, con.k)
+    pos, orn = con.errors(robot, q)
+    labels = ikgeo.FAMILIES[family].residual_labels
+    p = [i for i, lab in enumerate(labels) if lab.startswith("p_")]
+    o = [i for i, lab in enumerate(labels) if not lab.startswith("p_")]
+    np.testing.assert_allclose(np.linalg.norm(rows[:, p], axis=1), pos, rtol=1e-9)
+    if o:
+        np.testing.assert_allclose(np.linalg.norm(rows[:, o], axis=1), orn, rtol=2e-3)

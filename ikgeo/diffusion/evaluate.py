@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ikgeo.constraints import FAMILY_NAMES
+from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.diffusion.ddim import sample
 
-__all__ = ["sample_errors", "sample_targets", "target_errors"]
+__all__ = ["sample_errors", "sample_targets", "target_errors", "target_row_errors"]
 
 
 @torch.no_grad()
@@ -32,12 +32,31 @@ def target_errors(robot, ev, targets: np.ndarray, q: np.ndarray) -> tuple[np.nda
     return np.concatenate([e[0] for e in errs]), np.concatenate([e[1] for e in errs])
 
 
+def target_row_errors(robot, ev, targets: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """|h_r| of every residual row (T·S,k) for configurations q (T,S,n) at ``targets`` (T,) of one family:
+    position rows in mm, orientation rows in degrees (rotation-vector components, or the tilt
+    angle asin(h_r) of the constrained axis). Rows in the order of ``Family.residual_labels``."""
+    h = np.concatenate([ev.constraint(t).residual(robot, robot.wrap(qt)) for t, qt in zip(targets, q)])
+    labels = ev.constraint(targets[0]).family.residual_labels
+    out = np.abs(h)
+    for r, label in enumerate(labels):
+        if label.startswith("p_"):
+            out[:, r] *= 1e3
+        elif label.startswith("tilt"):
+            out[:, r] = np.degrees(np.arcsin(np.clip(out[:, r], 0.0, 1.0)))
+        else:
+            out[:, r] = np.degrees(out[:, r])
+    return out
+
+
 def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_target: int = 10, device="cpu",
                   progress: bool = False, seed: int = 0) -> dict:
     """Per family: median position error (mm) and orientation error (deg) of DDIM samples.
 
     Targets: every held-out target of the ``eval`` split; ``None`` where the family does not
-    constrain that quantity. Also returns the sample count per family.
+    constrain that quantity. Also returns the sample count per family and ``rows``: the
+    median |h_r| of each residual row by its label (mm / deg, :func:`target_row_errors`),
+    which says along which constraint the samples err.
     """
     from ikgeo import data
 
@@ -48,7 +67,9 @@ def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_tar
     for fi, fam in enumerate(FAMILY_NAMES):
         tids = np.flatnonzero(ev.target_family == fi)
         pos, orn = target_errors(robot, ev, tids, q[tids])
+        rows = np.median(target_row_errors(robot, ev, tids, q[tids]), axis=0)
         out[fam] = {"pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
                     "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
-                    "samples": int(len(pos))}
+                    "samples": int(len(pos)),
+                    "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows)))}
     return out
