@@ -216,6 +216,19 @@ class Constraint:
             orn = np.full(len(q), np.nan)
         return (pos[0], orn[0]) if single else (pos, orn)
 
+    def row_errors(self, robot, q) -> np.ndarray:
+        """|h_r| of every residual row (B,k), rows as :attr:`Family.residual_labels`: position
+        rows in mm, rotation-vector components in degrees, and for an axis constraint the
+        tilt angle asin|h_r| in degrees."""
+        q, single = as_batch(q, robot.n, "q")
+        out = np.abs(self.residual(robot, q))
+        npos = len(self.family.position_axes)
+        out[:, :npos] *= 1e3
+        if self.family.orientation_mode == "axis":
+            out[:, npos:] = np.arcsin(np.clip(out[:, npos:], 0.0, 1.0))
+        out[:, npos:] = np.degrees(out[:, npos:])
+        return out[0] if single else out
+
     def tangent_projector(self, robot, q) -> np.ndarray:
         """Π = I − Dhᵀ(Dh Dhᵀ)⁻¹Dh (B,n,n), the orthogonal projector onto ker Dh_c(q)."""
         q, single = as_batch(q, robot.n, "q")

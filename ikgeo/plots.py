@@ -117,20 +117,16 @@ def score_anatomy(result: dict):
     robot = result["params"]["robot"]
     col = robot_colour(robot)
     fig, ax = plt.subplots(figsize=(8.0, 3.1))
-    ideal = None
-    for i, fam in enumerate(FAMILY_NAMES):
-        a = result["families"][fam]["score_anatomy"]
-        ideal = a["ideal_normal"]
-        for values, dx, style in ((a["off_torus"], -0.22, {"color": "0.55", "marker": "o"}),
-                                  (a["constraint_rows"], 0.0, {"color": col, "marker": "s"}),
-                                  (a["tangent"], 0.22, {"markerfacecolor": "white", "markeredgecolor": col, "marker": "D"})):
-            if values:
-                ax.plot(np.full(len(values), i + dx), values, ls="none", ms=4, **style)
-    ax.axhline(ideal, color="0.3", ls="--", lw=0.8)
-    ax.plot([], [], ls="none", color="0.55", marker="o", ms=4, label="off-torus (n)")
-    ax.plot([], [], ls="none", color=col, marker="s", ms=4, label="constraint rows (k)")
-    ax.plot([], [], ls="none", markerfacecolor="white", markeredgecolor=col, marker="D", ms=4, label="tangent (n − k)")
-    ax.plot([], [], color="0.3", ls="--", lw=0.8, label="exact score, normal")
+    kinds = (("off_torus", -0.22, "off-torus (n)", {"color": "0.55", "marker": "o"}),
+             ("constraint_rows", 0.0, "constraint rows (k)", {"color": col, "marker": "s"}),
+             ("tangent", 0.22, "tangent (n − k)", {"markerfacecolor": "white", "markeredgecolor": col, "marker": "D"}))
+    for key, dx, label, style in kinds:
+        ax.plot([], [], ls="none", ms=4, label=label, **style)  # legend entry
+        for i, fam in enumerate(FAMILY_NAMES):
+            values = result["families"][fam]["score_anatomy"][key]
+            ax.plot(np.full(len(values), i + dx), values, ls="none", ms=4, **style)
+    ideal = result["families"][FAMILY_NAMES[0]]["score_anatomy"]["ideal_normal"]
+    ax.axhline(ideal, color="0.3", ls="--", lw=0.8, label="exact score, normal")
     labels = []
     for fam in FAMILY_NAMES:
         e = result["families"][fam]

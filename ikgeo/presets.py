@@ -133,8 +133,9 @@ SMOKE_TRAIN = TrainConfig(steps=40, batch=64, lr=1e-3, ema_warmup=10, checkpoint
 # cpu: chosen by measurement on the 2-core development machine (see models/README.md)
 CPU_MODEL = ModelConfig(width=256, depth=4, expansion=2, emb=256)
 # Four cosine cycles: 60k steps from lr 1e-3, then warm restarts at 3e-4 (40k steps),
-# 2e-4 (60k steps) and 1e-4 (40k steps). The held-out errors of the orientation families stopped falling once a
-# cycle's lr dropped low and fell again after each restart (models/README.md). Each earlier
+# 2e-4 (60k steps) and 1e-4 (40k steps). The held-out errors of the orientation families
+# stopped falling once a cycle's lr dropped low and fell again after each restart
+# (models/README.md). Each earlier
 # cycle is exactly the schedule the committed checkpoint was trained under, so each new
 # cycle continued the previous checkpoint rather than retraining.
 CPU_TRAIN = TrainConfig(steps=200_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,

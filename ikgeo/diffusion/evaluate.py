@@ -33,20 +33,9 @@ def target_errors(robot, ev, targets: np.ndarray, q: np.ndarray) -> tuple[np.nda
 
 
 def target_row_errors(robot, ev, targets: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """|h_r| of every residual row (T·S,k) for configurations q (T,S,n) at ``targets`` (T,) of one family:
-    position rows in mm, orientation rows in degrees (rotation-vector components, or the tilt
-    angle asin(h_r) of the constrained axis). Rows in the order of ``Family.residual_labels``."""
-    h = np.concatenate([ev.constraint(t).residual(robot, robot.wrap(qt)) for t, qt in zip(targets, q)])
-    labels = ev.constraint(targets[0]).family.residual_labels
-    out = np.abs(h)
-    for r, label in enumerate(labels):
-        if label.startswith("p_"):
-            out[:, r] *= 1e3
-        elif label.startswith("tilt"):
-            out[:, r] = np.degrees(np.arcsin(np.clip(out[:, r], 0.0, 1.0)))
-        else:
-            out[:, r] = np.degrees(out[:, r])
-    return out
+    """:meth:`Constraint.row_errors` (T·S,k) mm / deg of configurations q (T,S,n) at the eval-split
+    ``targets`` (T,) of one family (one vectorised call per target)."""
+    return np.concatenate([ev.constraint(t).row_errors(robot, robot.wrap(qt)) for t, qt in zip(targets, q)])
 
 
 def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_target: int = 10, device="cpu",
