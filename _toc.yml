@@ -25,6 +25,9 @@ parts:
       - file: book/appendix/notation
       - file: book/appendix/math_background
       - file: book/appendix/dataset_training
+        sections:
+          - file: book/results/diffusion_ur5
+          - file: book/results/diffusion_panda
       - file: book/appendix/id_estimation
       - file: book/appendix/latent_interpolation
       - file: book/appendix/training_size

@@ -1,0 +1,164 @@
+"""The trained model's sample quality and what limits it; written to ``results/<preset>/<robot>/diffusion.json``.
+
+Three measurements, each per family, on DDIM samples decoded with atan2:
+
+* ``heldout``: the paper's procedure (the sample-error table, ``python -m ikgeo samples``):
+  ``samples_per_target`` chains per held-out target, each started from x_{T−1} ~ N(0, I).
+  Same seed, same numbers as ``samples.json``.
+* ``train``: the same on ``train_targets`` targets drawn from the training split. A model
+  that errs as much on the targets it was trained on as on new ones is limited by its fit
+  (size, steps), not by how much data it saw.
+* ``exact_start``: the held-out chains again, each started from the exact marginal of
+  x_{T−1} for its target, √ᾱ_{T−1}·x_0 + √(1−ᾱ_{T−1})·ε with x_0 one of the target's
+  analytic solutions drawn at random and the *same* ε as the N(0, I) chain. The schedule
+  ends at ᾱ_{T−1} ≈ 0.363, so N(0, I) is not that marginal; the difference between
+  ``heldout`` and ``exact_start`` is what this prior mismatch costs the trained model.
+  (It uses the answer, so it is a diagnostic, never a sampler.)
+
+Each entry holds ``pos_mm`` and ``orn_deg``, each ``{median, ci_low, ci_high}`` (median over
+all samples, 95 % bootstrap CI resampling *targets*, since the samples of one target are
+not independent) or null where the family leaves that quantity free. The file also holds
+``learning_curve`` (``steps`` and per family ``pos_mm`` / ``orn_deg`` lists, the held-out
+errors logged during training in ``eval.csv``, null where not logged), ``cycles`` (the
+step and peak learning rate where each cosine cycle of the preset starts) and ``params``
+(robot, preset, samples_per_target, train_targets, seed, checkpoint_step,
+alpha_bar_last).
+"""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import torch
+from scipy.stats import bootstrap
+
+from ikgeo.constraints import FAMILIES, FAMILY_NAMES
+
+__all__ = ["START_KINDS", "exact_start_latents", "learning_curve", "median_ci", "run_model_study"]
+
+START_KINDS = ("heldout", "train", "exact_start")
+
+
+def median_ci(errors: np.ndarray, seed: int = 0, n_resamples: int = 2000) -> dict | None:
+    """Median of errors (T,S) over all samples with a 95 % bootstrap CI that resamples the T targets; None if
+    all NaN (a quantity the family leaves free)."""
+    e = np.asarray(errors, dtype=float)
+    if np.isnan(e).all():
+        return None
+    med = float(np.nanmedian(e))
+    if len(e) < 2:
+        return {"median": med, "ci_low": med, "ci_high": med}
+    res = bootstrap((np.arange(len(e)),), lambda idx: np.nanmedian(e[idx.astype(int)]), vectorized=False,
+                    n_resamples=n_resamples, confidence_level=0.95, method="percentile",
+                    random_state=np.random.default_rng(seed))
+    lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
+    return {"median": med, "ci_low": min(lo, med), "ci_high": max(hi, med)}
+
+
+def learning_curve(robot: str, preset) -> dict:
+    """Held-out errors logged during training (``eval.csv`` of the checkpoint): ``steps`` and per family
+    ``pos_mm`` / ``orn_deg`` lists (None where a value is free or missing); empty lists when nothing was logged."""
+    from ikgeo.diffusion.train import model_dir
+    from ikgeo.presets import get_preset
+
+    path = model_dir(robot, get_preset(preset).name) / "eval.csv"
+    out = {"steps": [], "families": {f: {"pos_mm": [], "orn_deg": []} for f in FAMILY_NAMES}}
+    if not path.exists():
+        return out
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            out["steps"].append(int(row["step"]))
+            for fam in FAMILY_NAMES:
+                for k in ("pos_mm", "orn_deg"):
+                    v = row.get(f"{fam}:{k}", "")
+                    out["families"][fam][k].append(float(v) if v else None)
+    return out
+
+
+def exact_start_latents(solution_sets: list[np.ndarray], normalizer, alpha_bar_last: float, eps: torch.Tensor,
+                        rng: np.random.Generator) -> torch.Tensor:
+    """x_{T−1} (T·S,d) from the exact marginal: √ᾱ·x_0 + √(1−ᾱ)·ε, x_0 the standardised φ of a solution drawn
+    uniformly from each target's set (``solution_sets``: T arrays (m_i,n) rad); ``eps`` (T·S,d), S per target."""
+    S = len(eps) // len(solution_sets)
+    q0 = np.concatenate([sol[rng.integers(0, len(sol), S)] for sol in solution_sets])
+    x0 = normalizer.encode(q0).to(eps.dtype)
+    return alpha_bar_last ** 0.5 * x0 + (1 - alpha_bar_last) ** 0.5 * eps
+
+
+def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) -> dict:
+    """Per family: ``pos_mm`` / ``orn_deg`` :func:`median_ci` of samples q (T,S,n) at dataset targets (T,)."""
+    from ikgeo.diffusion.evaluate import target_errors
+
+    S = q.shape[1]
+    out = {}
+    for fi, fam in enumerate(FAMILY_NAMES):
+        sel = np.flatnonzero(ds.target_family[targets] == fi)
+        pos, orn = target_errors(robot, ds, targets[sel], q[sel])
+        out[fam] = {"pos_mm": median_ci(pos.reshape(-1, S), seed), "orn_deg": median_ci(orn.reshape(-1, S), seed)}
+    return out
+
+
+def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_targets: int = 30, seed: int = 0,
+                    write: bool = True, progress: bool = True) -> dict:
+    """Every number of the trained-model page for one robot (see the module docstring)."""
+    from tqdm.auto import tqdm
+
+    from ikgeo import data
+    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion.ddim import decode_from
+    from ikgeo.diffusion.evaluate import sample_targets
+    from ikgeo.paths import write_results
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    for name, v in (("samples_per_target", samples_per_target), ("train_targets", train_targets), ("seed", seed)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < (0 if name == "seed" else 1):
+            raise ValueError(f"{name} must be a {'non-negative' if name == 'seed' else 'positive'} integer, got {v!r}")
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    tm = load_model(robot.name, preset)
+    ev = data.build(robot, preset, "eval", progress=progress)
+    tr = data.build(robot, preset, "train", progress=progress)
+    T = tm.schedule.T
+    ab = float(tm.schedule.alpha_bar_at(torch.tensor([T - 1]), torch.float64)[0])
+    S = samples_per_target
+    bar = tqdm(total=3, desc=f"samples {robot.name}", disable=not progress)
+
+    held = np.arange(len(ev.target_family))
+    q_held = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[held], S, seed)
+    bar.update()
+
+    rng = np.random.default_rng(seed)
+    picked = np.concatenate([rng.choice(tids, size=min(train_targets, len(tids)), replace=False)
+                             for tids in (tr.family_targets(f) for f in FAMILY_NAMES)])
+    q_train = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, tr.target_condition[picked], S, seed)
+    bar.update()
+
+    # the same ε as the N(0, I) chains above (sample_targets draws them in one call per 4096 chains)
+    c = torch.as_tensor(np.repeat(ev.target_condition[held], S, axis=0), dtype=torch.float32)
+    gen = torch.Generator().manual_seed(seed)
+    eps = torch.cat([torch.randn(len(c[s:s + 4096]), tm.denoiser.dim, generator=gen) for s in range(0, len(c), 4096)])
+    x_start = exact_start_latents([ev.solutions_of(t) for t in held], tm.normalizer, ab, eps, rng)
+    with torch.no_grad():
+        q_exact = np.concatenate([tm.normalizer.decode(decode_from(tm.denoiser, tm.schedule, x_start[s:s + 4096],
+                                                                   c[s:s + 4096], T - 1)).double().numpy()
+                                  for s in range(0, len(c), 4096)]).reshape(len(held), S, -1)
+    bar.update()
+    bar.close()
+
+    per_kind = {"heldout": _family_entries(robot, ev, held, q_held, seed),
+                "train": _family_entries(robot, tr, picked, q_train, seed),
+                "exact_start": _family_entries(robot, ev, held, q_exact, seed)}
+    train_cfg = preset.train
+    result = {"params": {"robot": robot.name, "preset": preset.name, "samples_per_target": S,
+                         "train_targets": train_targets, "seed": seed, "checkpoint_step": tm.step,
+                         "alpha_bar_last": ab},
+              "families": {fam: {"k": FAMILIES[fam].k, **{kind: per_kind[kind][fam] for kind in START_KINDS}}
+                           for fam in FAMILY_NAMES},
+              "learning_curve": learning_curve(robot.name, preset),
+              "cycles": [[0, train_cfg.lr], *[list(r) for r in train_cfg.restarts]] if train_cfg.lr_schedule == "cosine"
+              else []}
+    if write:
+        write_results(preset.name, robot.name, "diffusion", result)
+    return result
