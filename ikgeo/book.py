@@ -19,7 +19,7 @@ from tqdm.auto import tqdm
 __all__ = ["SECTIONS", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
-# section name -> robots it runs for
+# section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
 SECTIONS: dict[str, tuple[str, ...]] = {"diffusion": ("ur5", "panda"), "intrinsic_dimension": ("ur5", "panda"),
                                         "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda")}
 # sections `run` executes by default (the size_ablation notebook reads the committed
@@ -44,7 +44,11 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     sections = list(IN_BOOK) if not sections else [check_choice(s, list(SECTIONS), "section") for s in sections]
     out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
-    todo = [(s, r) for s in sections for r in SECTIONS[s] if robots is None or r in robots]
+    if robots is not None:
+        from ikgeo.robots import ROBOTS
+
+        robots = [check_choice(r, list(ROBOTS), "robot") for r in robots]
+    todo = [(s, r) for s in sections for r in (SECTIONS[s] if robots is None else robots)]
     cores = os.cpu_count() or 1
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ValueError(f"jobs must be a positive integer, got {jobs!r}")

@@ -7,6 +7,18 @@ import argparse
 from ikgeo.paths import results_dir, write_json
 
 
+def _robot_names() -> list[str]:
+    """Every registered arm: the paper's two and any added by the modules in ``IKGEO_PLUGINS``."""
+    from ikgeo.robots import ROBOTS
+
+    return list(ROBOTS)
+
+
+def _robots(choice: str) -> list[str]:
+    """The arms a ``--robot`` value names: one, or every registered one for ``all``."""
+    return _robot_names() if choice == "all" else [choice]
+
+
 def _families(args) -> int:
     """Print the seven families with their selection vectors and intrinsic dimensions."""
     import numpy as np
@@ -38,9 +50,10 @@ def _data(args) -> int:
     from ikgeo.constraints import FAMILY_NAMES
     from ikgeo.presets import get_preset
     from ikgeo.reference import paper_reference
+    from ikgeo.robots import PAPER_ROBOTS
 
     preset = get_preset(args.preset)
-    robots = ["ur5", "panda"] if args.robot == "all" else [args.robot]
+    robots = _robots(args.robot)
     splits = list(data.SPLITS) if args.split == "all" else [args.split]
     totals = paper_reference()["target_sampling"]
     for robot in robots:
@@ -49,7 +62,7 @@ def _data(args) -> int:
                   "families": {}}
         print(f"\n{robot} @ {preset.name}: configurations per family")
         head = f"{'family':<20}" + "".join(f" {s + ' targets':>14} {s + ' configs':>14}" for s in splits)
-        head += f" {'paper total':>12} {'ratio':>7}" if "train" in splits else ""
+        head += f" {'paper total':>12} {'ratio':>7}" if "train" in splits and robot in PAPER_ROBOTS else ""
         print(head)
         for fi, name in enumerate(FAMILY_NAMES):
             row, entry = f"{name:<20}", {}
@@ -57,7 +70,7 @@ def _data(args) -> int:
                 n_t, n_c = int((ds.target_family == fi).sum()), ds.counts()[name]
                 entry[s] = {"targets": n_t, "configurations": n_c}
                 row += f" {n_t:>14,} {n_c:>14,}"
-            if "train" in built:
+            if "train" in built and robot in totals[name]["total_k"]:
                 paper = totals[name]["total_k"][robot] * 1000
                 entry["paper_total"] = paper
                 entry["ratio_to_paper"] = round(entry["train"]["configurations"] / paper, 4)
@@ -91,16 +104,16 @@ def _samples(args) -> int:
     from ikgeo.diffusion import load_model
     from ikgeo.diffusion.evaluate import sample_errors
     from ikgeo.presets import get_preset
-    from ikgeo.reference import paper_reference
+    from ikgeo.reference import paper_values
     from ikgeo.robots import load_robot
 
-    robots = ["ur5", "panda"] if args.robot == "all" else [args.robot]
+    robots = _robots(args.robot)
     preset = get_preset(args.preset)
     for name in robots:
         tm = load_model(name, preset)
         res = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, load_robot(name), preset,
                             samples_per_target=args.samples, progress=not args.quiet, seed=args.seed)
-        ref = paper_reference()["size_sweep_compare"][name]
+        ref = paper_values("size_sweep_compare", name)
         report = {"robot": name, "preset": preset.name, "checkpoint_step": tm.step,
                   "samples_per_target": args.samples, "families": {}}
         print(f"\n{name} @ {preset.name} (step {tm.step}): median constraint error of DDIM samples on held-out targets")
@@ -127,7 +140,7 @@ def _ablation(args) -> int:
     from ikgeo.analysis import size_ablation as sa
     from ikgeo.constraints import FAMILY_NAMES
 
-    robots = ["ur5", "panda"] if args.robot == "all" else [args.robot]
+    robots = _robots(args.robot)
     families = FAMILY_NAMES if args.family == "all" else [args.family]
     todo = sa.cells(robots, args.preset, families, args.sizes)
     slurm = json.loads(args.slurm_params) if args.slurm_params else None
@@ -155,12 +168,13 @@ def _positive_int(text: str) -> int:
 def _run(args) -> int:
     """Execute the notebooks with papermill into book/ and build the book."""
     from ikgeo import book
+    from ikgeo.robots import PAPER_ROBOTS
 
     robots = None if args.robot == "all" else [args.robot]
     if args.retrain:
         from ikgeo.diffusion.train import train
 
-        for robot in robots or ["ur5", "panda"]:
+        for robot in robots or list(PAPER_ROBOTS):
             run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
             print(f"trained {run_dir / 'ema.pt'}")
     if not args.build_only:
@@ -186,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     fam = sub.add_parser("families", help="list the seven constraint families and their intrinsic dimensions",
                          description="Print each constraint family's selection vector m, codimension k and the "
                                      "intrinsic dimension n − rank Dh_c computed for each robot.")
-    fam.add_argument("--robot", choices=["ur5", "panda", "all"], default="all",
+    fam.add_argument("--robot", choices=[*_robot_names(), "all"], default="all",
                      help="robot to compute intrinsic dimensions for (default: all)")
     fam.add_argument("--seed", type=int, default=0, help="seed of the random on-manifold configurations (default: 0)")
     fam.set_defaults(func=_families)
@@ -195,7 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Sample targets per constraint family, solve analytic IK for every branch, remove "
                     "near-duplicates and cache the result under $IKGEO_CACHE (default .cache/ikgeo). Prints the "
                     "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json.")
-    dat.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="which robot (default: all)")
+    dat.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
     dat.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
                      help="smoke: seconds, for tests; cpu: the default (the book); paper: the paper's counts")
     dat.add_argument("--split", choices=["train", "eval", "all"], default="all",
@@ -209,7 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "Writes models/<robot>-<preset>/: ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt "
                     "(full state, every checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and "
                     "meta.json. Override the directory root with $IKGEO_MODELS.")
-    tr.add_argument("--robot", choices=["ur5", "panda"], required=True, help="which robot")
+    tr.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
     tr.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
                     help="smoke: seconds, for tests; cpu: the default, sized for a 2-core CPU; paper: the paper's "
                          "25.6M-parameter model and 500k steps (a GPU)")
@@ -227,7 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "them with atan2 and report per family the median position (mm) and orientation (deg) error, "
                     "beside the paper's jointly-trained model (Table tab:size-sweep-compare). Writes "
                     "results/<preset>/<robot>/samples.json (keys per family: pos_mm, orn_deg).")
-    sm.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="which robot (default: all)")
+    sm.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
     sm.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which trained model")
     sm.add_argument("--samples", type=_positive_int, default=10, help="samples per held-out target (default 10)")
     sm.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
@@ -243,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "--preset paper --executor slurm --slurm-params '{\"slurm_partition\": \"gpu\", "
                     "\"gpus_per_node\": 1, \"timeout_min\": 1440}'")
     ab.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
-    ab.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="robot(s) (default: all)")
+    ab.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
     ab.add_argument("--family", choices=["all", *__import__("ikgeo.constraints").constraints.FAMILY_NAMES],
                     default="all", help="one family only (default: all)")
     ab.add_argument("--sizes", type=_positive_int, nargs="+", default=None,
@@ -262,7 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset), then "
                     "build the book with `jupyter-book build . -W` into _build/html.")
     run.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
-    run.add_argument("--robot", choices=["ur5", "panda", "all"], default="all", help="robot(s) (default: all)")
+    run.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
     run.add_argument("--only", action="append", metavar="SECTION",
                      help="run only this section (repeatable); sections: " + ", ".join(__import__("ikgeo.book").book.SECTIONS))
     run.add_argument("--retrain", action="store_true",

@@ -35,6 +35,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -324,7 +325,9 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
 
 def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
     data = preset.data
-    robot_index = sorted(["ur5", "panda"]).index(robot.name) if robot.name in ("ur5", "panda") else 99
+    # the paper's arms keep their historical stream indices; another arm gets one from its name
+    robot_index = (sorted(["ur5", "panda"]).index(robot.name) if robot.name in ("ur5", "panda")
+                   else 2 + zlib.crc32(robot.name.encode()) % 1_000_000)
     parts = {k: [] for k in Dataset.ARRAYS}
     offset = 0
     for fi, family in enumerate(FAMILY_NAMES):

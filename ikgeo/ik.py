@@ -73,6 +73,9 @@ class AnalyticIK:
         elif self.redundant_joint is None:
             self.q7_grid = None
             self._eaik = eaik_solver(robot)
+            if not self._eaik.has_known_decomposition():
+                raise NotImplementedError(f"EAIK knows no closed-form decomposition of {robot.name!r}'s chain "
+                                          "(it needs e.g. a spherical wrist or three parallel axes)")
         else:  # pragma: no cover - a new redundant arm needs its own closed form
             raise NotImplementedError(f"no analytic IK for redundant arm {robot.name!r}")
 

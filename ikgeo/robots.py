@@ -28,7 +28,7 @@ import pinocchio as pin
 
 from ikgeo._checks import as_batch
 
-__all__ = ["ROBOTS", "RobotSpec", "Robot", "load_robot", "urdf_path"]
+__all__ = ["ROBOTS", "PAPER_ROBOTS", "RobotSpec", "Robot", "load_robot", "register_robot", "load_plugins", "urdf_path"]
 
 
 @dataclass(frozen=True)
@@ -36,11 +36,14 @@ class RobotSpec:
     """Static description of one arm: URDF, end-effector frame, and paper settings.
 
     ``workspace`` is Table ``tab:workspace-bounds`` of the paper (metres):
-    ``(r_min, r_max, z_min, z_max)`` of the cylindrical sampling shell.
+    ``(r_min, r_max, z_min, z_max)`` of the cylindrical sampling shell; targets and queries
+    are drawn inside it, so for a new arm choose it within reach. ``colour`` (hex) and
+    ``label`` are used by the figures; ``locked_joints`` are removed from the model at 0
+    (e.g. gripper fingers).
     """
 
     name: str
-    urdf: str  # path inside example-robot-data's ``robots/`` folder
+    urdf: str  # path inside example-robot-data's ``robots/`` folder, or an absolute path
     ee_frame: str
     locked_joints: tuple[str, ...]
     workspace: tuple[float, float, float, float]
@@ -72,8 +75,16 @@ ROBOTS: dict[str, RobotSpec] = {
 }
 
 
+PAPER_ROBOTS = ("ur5", "panda")  # the arms the paper studies: only these have reference numbers and book pages
+
+
 def urdf_path(relative: str) -> Path:
-    """Absolute path of a URDF shipped by the example-robot-data wheel."""
+    """Absolute path of a URDF: ``relative`` itself when it is an existing absolute path, else the file of that
+    name inside the example-robot-data wheel's ``robots/`` folder."""
+    if Path(relative).is_absolute():
+        if not Path(relative).is_file():
+            raise FileNotFoundError(f"no URDF at {relative}")
+        return Path(relative)
     dist = distribution("example-robot-data")
     suffix = "example-robot-data/robots/" + relative
     for f in dist.files or ():
@@ -236,8 +247,54 @@ def _load(name: str) -> Robot:
 
 
 def load_robot(name: str) -> Robot:
-    """The robot called ``name`` ('ur5' or 'panda'); built once, then cached."""
+    """The robot called ``name`` ('ur5', 'panda' or one added by :func:`register_robot`); built once, then cached."""
     if not isinstance(name, str) or name not in ROBOTS:
         raise ValueError(f"robot must be one of {sorted(ROBOTS)}, got {name!r}")
     return _load(name)
+
+
+def register_robot(spec: RobotSpec, replace: bool = False) -> Robot:
+    """Add an arm, so that :func:`load_robot`, the datasets, training, the analyses and (with
+    ``IKGEO_PLUGINS``, see below) every command accept ``spec.name``; returns the built robot.
+
+    The arm is built once to check it: the URDF loads, its actuated joints form a serial
+    revolute chain, ``spec.ee_frame`` exists and its analytic IK can be set up (a 6-joint
+    chain goes to EAIK; a redundant arm needs a closed form of its own and is refused). On
+    any failure nothing is registered. ``replace`` allows redefining an existing name.
+
+    Commands run in a new process: name the modules that register arms in the environment
+    variable ``IKGEO_PLUGINS`` (comma-separated, importable), and ``import ikgeo`` imports
+    them first.
+    """
+    if not isinstance(spec, RobotSpec):
+        raise TypeError(f"spec must be a RobotSpec, got {type(spec).__name__}")
+    if not spec.name.isidentifier() or spec.name == "all":
+        raise ValueError(f"robot name must be an identifier other than 'all', got {spec.name!r}")
+    if spec.name in ROBOTS and not replace:
+        raise ValueError(f"robot {spec.name!r} is already registered (pass replace=True to redefine it)")
+    previous = ROBOTS.get(spec.name)
+    ROBOTS[spec.name] = spec
+    _load.cache_clear()
+    try:
+        robot = _load(spec.name)
+        robot.solver  # noqa: B018 - builds the IK solver, which refuses an arm it cannot solve
+    except Exception:
+        if previous is None:
+            del ROBOTS[spec.name]
+        else:
+            ROBOTS[spec.name] = previous
+        _load.cache_clear()
+        raise
+    return robot
+
+
+def load_plugins() -> list[str]:
+    """Import the modules named in ``IKGEO_PLUGINS`` (comma-separated), which register extra arms; returns them."""
+    import importlib
+    import os
+
+    names = [m.strip() for m in os.environ.get("IKGEO_PLUGINS", "").split(",") if m.strip()]
+    for name in names:
+        importlib.import_module(name)
+    return names
 
