@@ -78,6 +78,7 @@ def test_heldout_column_is_the_sample_error_table(smoke_env):
                 assert got["median"] == pytest.approx(table[fam][metric], rel=1e-9)
                 assert got["ci_low"] <= got["median"] <= got["ci_high"]
         assert res["families"][fam]["exact_start"]["orn_deg" if fam == "orientation" else "pos_mm"] is not None
+        assert res["families"][fam]["heldout"]["rows"] == pytest.approx(table[fam]["rows"], rel=1e-9)
     assert (smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").exists()
     with pytest.raises(ValueError, match="train_targets must be a positive integer"):
         run_model_study("ur5", "smoke", train_targets=0, progress=False)

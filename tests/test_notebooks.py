@@ -45,6 +45,7 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         assert res["params"]["samples_per_target"] == 2 and res["params"]["train_targets"] == 2
         assert set(res["families"]["se3"]) >= {"k", "heldout", "train", "exact_start"}
         assert set(res["families"]["se3"]["heldout"]["orn_deg"]) == {"median", "ci_low", "ci_high"}
+        assert list(res["families"]["se3"]["exact_start"]["rows"]) == ["p_x", "p_y", "p_z", "rot x*", "rot y*", "rot z*"]
     if section == "size_ablation":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "size_ablation.json").read_text())
         assert set(res["families"]["se3"]) >= {"sizes", "pos_mm", "orn_deg", "joint", "k", "analytic_id"}

@@ -17,7 +17,9 @@ Three measurements, each per family, on DDIM samples decoded with atan2:
 
 Each entry holds ``pos_mm`` and ``orn_deg``, each ``{median, ci_low, ci_high}`` (median over
 all samples, 95 % bootstrap CI resampling *targets*, since the samples of one target are
-not independent) or null where the family leaves that quantity free. The file also holds
+not independent) or null where the family leaves that quantity free, and ``rows``: the
+median error along each residual row of h_c by its label (``p_y``, ``rot z*``, …; mm or
+degrees). The file also holds
 ``learning_curve`` (``steps`` and per family ``pos_mm`` / ``orn_deg`` lists, the held-out
 errors logged during training in ``eval.csv``, null where not logged), ``cycles`` (the
 step and peak learning rate where each cosine cycle of the preset starts) and ``params``
@@ -87,15 +89,18 @@ def exact_start_latents(solution_sets: list[np.ndarray], normalizer, alpha_bar_l
 
 
 def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) -> dict:
-    """Per family: ``pos_mm`` / ``orn_deg`` :func:`median_ci` of samples q (T,S,n) at dataset targets (T,)."""
-    from ikgeo.diffusion.evaluate import target_errors
+    """Per family: ``pos_mm`` / ``orn_deg`` :func:`median_ci` of samples q (T,S,n) at dataset targets (T,), and
+    ``rows``: the median error along each residual row by its label (mm / deg, ``Constraint.row_errors``)."""
+    from ikgeo.diffusion.evaluate import target_errors, target_row_errors
 
     S = q.shape[1]
     out = {}
     for fi, fam in enumerate(FAMILY_NAMES):
         sel = np.flatnonzero(ds.target_family[targets] == fi)
         pos, orn = target_errors(robot, ds, targets[sel], q[sel])
-        out[fam] = {"pos_mm": median_ci(pos.reshape(-1, S), seed), "orn_deg": median_ci(orn.reshape(-1, S), seed)}
+        rows = np.median(target_row_errors(robot, ds, targets[sel], q[sel]), axis=0)
+        out[fam] = {"pos_mm": median_ci(pos.reshape(-1, S), seed), "orn_deg": median_ci(orn.reshape(-1, S), seed),
+                    "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows)))}
     return out
 
 
