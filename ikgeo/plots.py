@@ -379,17 +379,20 @@ def learning_curves(result: dict, paper: dict):
 
 
 START_LABELS = {"heldout": "held-out targets, x_T ~ N(0, I)", "train": "training targets, x_T ~ N(0, I)",
-                "exact_start": "held-out targets, x_T from the exact marginal"}
+                "exact_start": "held-out targets, x_T from the exact marginal",
+                "renoised": "held-out targets, x_T renoised from the model's own samples"}
 
 
 def sample_starts(result: dict, paper: dict):
-    """Median sample error with 95 % bootstrap CIs per family for the three measurements of
-    :mod:`ikgeo.analysis.model_study`, beside the paper's jointly-trained value (black bar)."""
+    """Median sample error with 95 % bootstrap CIs per family for the measurements of
+    :mod:`ikgeo.analysis.model_study` (the kinds in ``START_LABELS``), beside the paper's jointly-trained value
+    (black bar)."""
     robot = result["params"]["robot"]
-    kinds = ("heldout", "train", "exact_start")
-    cols = dict(zip(kinds, [robot_colour(robot), "0.55", shades(robot, 3)[0]]))
-    marks = dict(zip(kinds, "osD"))
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 2.9))
+    kinds = [k for k in START_LABELS if k in result["families"][FAMILY_NAMES[0]]]
+    cols = dict(zip(START_LABELS, [robot_colour(robot), "0.55", shades(robot, 3)[0], shades(robot, 3)[1]]))
+    marks = dict(zip(START_LABELS, "osDv"))
+    step = 0.66 / max(1, len(kinds) - 1)
+    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.3))
     for ax, metric in zip(axes, ("pos_mm", "orn_deg")):
         fams = [f for f in FAMILY_NAMES if result["families"][f]["heldout"][metric] is not None]
         y = np.arange(len(fams))[::-1]
@@ -397,7 +400,7 @@ def sample_starts(result: dict, paper: dict):
             e = [result["families"][f][kind][metric] for f in fams]
             med = np.array([d["median"] for d in e])
             err = np.array([[d["median"] - d["ci_low"], d["ci_high"] - d["median"]] for d in e]).T
-            ax.errorbar(med, y + 0.22 * (1 - j), xerr=err, fmt=marks[kind], ms=3.5, color=cols[kind], lw=0.9,
+            ax.errorbar(med, y + 0.33 - step * j, xerr=err, fmt=marks[kind], ms=3.5, color=cols[kind], lw=0.9,
                         capsize=1.5, label=START_LABELS[kind])
         ref = [paper[f][metric] for f in fams]
         ax.scatter([r for r in ref if r is not None], [yy for yy, r in zip(y, ref) if r is not None], marker="|",

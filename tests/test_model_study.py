@@ -80,5 +80,8 @@ def test_heldout_column_is_the_sample_error_table(smoke_env):
         assert res["families"][fam]["exact_start"]["orn_deg" if fam == "orientation" else "pos_mm"] is not None
         assert res["families"][fam]["heldout"]["rows"] == pytest.approx(table[fam]["rows"], rel=1e-9)
     assert (smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").exists()
+    assert res["params"]["renoise_passes"] == 2 and res["families"]["se3"]["renoised"]["orn_deg"] is not None
     with pytest.raises(ValueError, match="train_targets must be a positive integer"):
         run_model_study("ur5", "smoke", train_targets=0, progress=False)
+    with pytest.raises(ValueError, match="renoise_passes must be a positive integer"):
+        run_model_study("ur5", "smoke", renoise_passes=0, progress=False)

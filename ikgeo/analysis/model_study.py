@@ -14,6 +14,11 @@ Three measurements, each per family, on DDIM samples decoded with atan2:
   ends at ᾱ_{T−1} ≈ 0.363, so N(0, I) is not that marginal; the difference between
   ``heldout`` and ``exact_start`` is what this prior mismatch costs the trained model.
   (It uses the answer, so it is a diagnostic, never a sampler.)
+* ``renoised``: a start that uses no answer. The held-out samples are mapped to the torus
+  (atan2, re-encoded), noised back to x_{T−1} with the forward kernel and fresh ε, and
+  decoded again, ``renoise_passes`` times. Each pass starts from the forward marginal of
+  the model's own previous samples, which is closer to the exact marginal than N(0, I)
+  when those samples are close to the data. Not the paper's sampler.
 
 Each entry holds ``pos_mm`` and ``orn_deg``, each ``{median, ci_low, ci_high}`` (median over
 all samples, 95 % bootstrap CI resampling *targets*, since the samples of one target are
@@ -23,7 +28,7 @@ degrees). The file also holds
 ``learning_curve`` (``steps`` and per family ``pos_mm`` / ``orn_deg`` lists, the held-out
 errors logged during training in ``eval.csv``, null where not logged), ``cycles`` (the
 step and peak learning rate where each cosine cycle of the preset starts) and ``params``
-(robot, preset, samples_per_target, train_targets, seed, checkpoint_step,
+(robot, preset, samples_per_target, train_targets, renoise_passes, seed, checkpoint_step,
 alpha_bar_last).
 """
 
@@ -39,7 +44,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 
 __all__ = ["START_KINDS", "exact_start_latents", "learning_curve", "median_ci", "run_model_study"]
 
-START_KINDS = ("heldout", "train", "exact_start")
+START_KINDS = ("heldout", "train", "exact_start", "renoised")
 
 
 def median_ci(errors: np.ndarray, seed: int = 0, n_resamples: int = 2000) -> dict | None:
@@ -104,20 +109,30 @@ def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) ->
     return out
 
 
+def _decode(tm, x_start: torch.Tensor, c: torch.Tensor, chunk: int = 4096) -> np.ndarray:
+    """Joint angles (B,n) rad of DDIM chains from x_{T−1} = ``x_start`` (B,d) under conditions c (B,15)."""
+    from ikgeo.diffusion.ddim import decode_from
+
+    with torch.no_grad():
+        return np.concatenate([tm.normalizer.decode(decode_from(tm.denoiser, tm.schedule, x_start[s:s + chunk],
+                                                                c[s:s + chunk], tm.schedule.T - 1)).double().numpy()
+                               for s in range(0, len(c), chunk)])
+
+
 def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_targets: int = 30, seed: int = 0,
-                    write: bool = True, progress: bool = True) -> dict:
+                    renoise_passes: int = 2, write: bool = True, progress: bool = True) -> dict:
     """Every number of the trained-model page for one robot (see the module docstring)."""
     from tqdm.auto import tqdm
 
     from ikgeo import data
     from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.ddim import decode_from
     from ikgeo.diffusion.evaluate import sample_targets
     from ikgeo.paths import write_results
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
-    for name, v in (("samples_per_target", samples_per_target), ("train_targets", train_targets), ("seed", seed)):
+    for name, v in (("samples_per_target", samples_per_target), ("train_targets", train_targets),
+                    ("renoise_passes", renoise_passes), ("seed", seed)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < (0 if name == "seed" else 1):
             raise ValueError(f"{name} must be a {'non-negative' if name == 'seed' else 'positive'} integer, got {v!r}")
     robot = load_robot(robot) if isinstance(robot, str) else robot
@@ -125,10 +140,9 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     tm = load_model(robot.name, preset)
     ev = data.build(robot, preset, "eval", progress=progress)
     tr = data.build(robot, preset, "train", progress=progress)
-    T = tm.schedule.T
-    ab = float(tm.schedule.alpha_bar_at(torch.tensor([T - 1]), torch.float64)[0])
+    ab = float(tm.schedule.alpha_bar_at(torch.tensor([tm.schedule.T - 1]), torch.float64)[0])
     S = samples_per_target
-    bar = tqdm(total=3, desc=f"samples {robot.name}", disable=not progress)
+    bar = tqdm(total=3 + renoise_passes, desc=f"samples {robot.name}", disable=not progress)
 
     held = np.arange(len(ev.target_family))
     q_held = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[held], S, seed)
@@ -145,19 +159,24 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     gen = torch.Generator().manual_seed(seed)
     eps = torch.cat([torch.randn(len(c[s:s + 4096]), tm.denoiser.dim, generator=gen) for s in range(0, len(c), 4096)])
     x_start = exact_start_latents([ev.solutions_of(t) for t in held], tm.normalizer, ab, eps, rng)
-    with torch.no_grad():
-        q_exact = np.concatenate([tm.normalizer.decode(decode_from(tm.denoiser, tm.schedule, x_start[s:s + 4096],
-                                                                   c[s:s + 4096], T - 1)).double().numpy()
-                                  for s in range(0, len(c), 4096)]).reshape(len(held), S, -1)
+    q_exact = _decode(tm, x_start, c).reshape(len(held), S, -1)
     bar.update()
+
+    q_renoised = q_held.reshape(len(c), -1)
+    for _ in range(renoise_passes):  # fresh ε each pass, drawn after the chains' own
+        x0 = tm.normalizer.encode(q_renoised)
+        q_renoised = _decode(tm, ab ** 0.5 * x0 + (1 - ab) ** 0.5 * torch.randn(x0.shape, generator=gen), c)
+        bar.update()
     bar.close()
 
     per_kind = {"heldout": _family_entries(robot, ev, held, q_held, seed),
                 "train": _family_entries(robot, tr, picked, q_train, seed),
-                "exact_start": _family_entries(robot, ev, held, q_exact, seed)}
+                "exact_start": _family_entries(robot, ev, held, q_exact, seed),
+                "renoised": _family_entries(robot, ev, held, q_renoised.reshape(len(held), S, -1), seed)}
     train_cfg = preset.train
     result = {"params": {"robot": robot.name, "preset": preset.name, "samples_per_target": S,
-                         "train_targets": train_targets, "seed": seed, "checkpoint_step": tm.step,
+                         "train_targets": train_targets, "renoise_passes": renoise_passes, "seed": seed,
+                         "checkpoint_step": tm.step,
                          "alpha_bar_last": ab},
               "families": {fam: {"k": FAMILIES[fam].k, **{kind: per_kind[kind][fam] for kind in START_KINDS}}
                            for fam in FAMILY_NAMES},
