@@ -1,6 +1,6 @@
 """nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
-their own outputs (tables, numbers, text). CI checks the intrinsic-dimension and size-ablation
-pages of each robot; ``make check-book`` checks every page."""
+their own outputs (tables, numbers, text). CI checks the trained-model, intrinsic-dimension and
+size-ablation pages of each robot; ``make check-book`` checks every page."""
 
 import os
 import shutil
@@ -13,8 +13,10 @@ from ikgeo import data
 from ikgeo.paths import REPO
 
 BOOK = REPO / "book" / "results"
-CI_PAGES = ["intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb",
-            "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb"]
+CI_PAGES = ["diffusion_ur5.ipynb", "diffusion_panda.ipynb", "intrinsic_dimension_ur5.ipynb",
+            "intrinsic_dimension_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb"]
+# dataset splits a page needs besides the held-out one (built and cached before it runs)
+SPLITS = {"diffusion": ["train"]}
 # results a page reads rather than recomputes (the size ablation's sweep takes about an hour;
 # its page also sums the other robot's cell times)
 READS = {"size_ablation": ["size_ablation.json"]}
@@ -27,6 +29,8 @@ def test_committed_page_reproduces(page, tmp_path):
     robot = page.rsplit("_", 1)[1].removesuffix(".ipynb")
     data.build(robot, "cpu", "eval", progress=False)  # the held-out sets the page reads (cached after the first build)
     section = page.rsplit("_", 1)[0]
+    for split in SPLITS.get(section, []):
+        data.build(robot, "cpu", split, progress=False)
     for name in READS.get(section, []):
         for r in ("ur5", "panda"):
             (tmp_path / "results" / "cpu" / r).mkdir(parents=True, exist_ok=True)
