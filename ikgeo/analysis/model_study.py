@@ -109,16 +109,6 @@ def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) ->
     return out
 
 
-def _decode(tm, x_start: torch.Tensor, c: torch.Tensor, chunk: int = 4096) -> np.ndarray:
-    """Joint angles (B,n) rad of DDIM chains from x_{T−1} = ``x_start`` (B,d) under conditions c (B,15)."""
-    from ikgeo.diffusion.ddim import decode_from
-
-    with torch.no_grad():
-        return np.concatenate([tm.normalizer.decode(decode_from(tm.denoiser, tm.schedule, x_start[s:s + chunk],
-                                                                c[s:s + chunk], tm.schedule.T - 1)).double().numpy()
-                               for s in range(0, len(c), chunk)])
-
-
 def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_targets: int = 30, seed: int = 0,
                     renoise_passes: int = 2, write: bool = True, progress: bool = True) -> dict:
     """Every number of the trained-model page for one robot (see the module docstring)."""
@@ -126,7 +116,7 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
 
     from ikgeo import data
     from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import sample_targets
+    from ikgeo.diffusion.evaluate import sample_targets, start_noise
     from ikgeo.paths import write_results
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
@@ -145,7 +135,11 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     bar = tqdm(total=3 + renoise_passes, desc=f"samples {robot.name}", disable=not progress)
 
     held = np.arange(len(ev.target_family))
-    q_held = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[held], S, seed)
+
+    def sample_held(start=None):  # (T,S,n): chains of every held-out target, S each
+        return sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[held], S, seed, start=start)
+
+    q_held = sample_held()
     bar.update()
 
     rng = np.random.default_rng(seed)
@@ -154,30 +148,28 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     q_train = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, tr.target_condition[picked], S, seed)
     bar.update()
 
-    # the same ε as the N(0, I) chains above (sample_targets draws them in one call per 4096 chains)
-    c = torch.as_tensor(np.repeat(ev.target_condition[held], S, axis=0), dtype=torch.float32)
-    gen = torch.Generator().manual_seed(seed)
-    eps = torch.cat([torch.randn(len(c[s:s + 4096]), tm.denoiser.dim, generator=gen) for s in range(0, len(c), 4096)])
-    x_start = exact_start_latents([ev.solutions_of(t) for t in held], tm.normalizer, ab, eps, rng)
-    q_exact = _decode(tm, x_start, c).reshape(len(held), S, -1)
+    chains = len(held) * S
+    eps = start_noise(chains, tm.denoiser.dim, seed)  # the very noise of the N(0, I) chains above
+    q_exact = sample_held(exact_start_latents([ev.solutions_of(t) for t in held], tm.normalizer, ab, eps, rng))
     bar.update()
 
-    q_renoised = q_held.reshape(len(c), -1)
-    for _ in range(renoise_passes):  # fresh ε each pass, drawn after the chains' own
-        x0 = tm.normalizer.encode(q_renoised)
-        q_renoised = _decode(tm, ab ** 0.5 * x0 + (1 - ab) ** 0.5 * torch.randn(x0.shape, generator=gen), c)
+    gen = torch.Generator().manual_seed(seed)
+    torch.randn(eps.shape, generator=gen)  # skip the chains' own draw: each pass gets fresh ε
+    q_renoised = q_held
+    for _ in range(renoise_passes):
+        x0 = tm.normalizer.encode(q_renoised.reshape(chains, -1))
+        q_renoised = sample_held(ab ** 0.5 * x0 + (1 - ab) ** 0.5 * torch.randn(x0.shape, generator=gen))
         bar.update()
     bar.close()
 
     per_kind = {"heldout": _family_entries(robot, ev, held, q_held, seed),
                 "train": _family_entries(robot, tr, picked, q_train, seed),
                 "exact_start": _family_entries(robot, ev, held, q_exact, seed),
-                "renoised": _family_entries(robot, ev, held, q_renoised.reshape(len(held), S, -1), seed)}
+                "renoised": _family_entries(robot, ev, held, q_renoised, seed)}
     train_cfg = preset.train
     result = {"params": {"robot": robot.name, "preset": preset.name, "samples_per_target": S,
                          "train_targets": train_targets, "renoise_passes": renoise_passes, "seed": seed,
-                         "checkpoint_step": tm.step,
-                         "alpha_bar_last": ab},
+                         "checkpoint_step": tm.step, "alpha_bar_last": ab},
               "families": {fam: {"k": FAMILIES[fam].k, **{kind: per_kind[kind][fam] for kind in START_KINDS}}
                            for fam in FAMILY_NAMES},
               "learning_curve": learning_curve(robot.name, preset),

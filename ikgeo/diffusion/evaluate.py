@@ -6,20 +6,29 @@ import numpy as np
 import torch
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
-from ikgeo.diffusion.ddim import sample
+from ikgeo.diffusion.ddim import decode_from
 
-__all__ = ["sample_errors", "sample_targets", "target_errors", "target_row_errors"]
+__all__ = ["sample_errors", "sample_targets", "start_noise", "target_errors", "target_row_errors"]
+
+
+def start_noise(count: int, dim: int, seed: int, chunk: int = 4096) -> torch.Tensor:
+    """The N(0, I) starts x_{T−1} (count,dim) float32 of :func:`sample_targets`' chains for ``seed`` (drawn on the
+    CPU, one draw per ``chunk`` chains), so another measurement can reuse the very same noise."""
+    gen = torch.Generator(device="cpu").manual_seed(seed)
+    return torch.cat([torch.randn(min(chunk, count - s), dim, generator=gen) for s in range(0, count, chunk)])
 
 
 @torch.no_grad()
 def sample_targets(denoiser, normalizer, schedule, conditions: np.ndarray, samples_per_target: int, seed: int,
-                   device="cpu", chunk: int = 4096) -> np.ndarray:
-    """Joint-space DDIM samples (T,S,n) rad for target conditions (T,15), S per target."""
+                   device="cpu", chunk: int = 4096, start: torch.Tensor | None = None) -> np.ndarray:
+    """Joint-space DDIM samples (T,S,n) rad for target conditions (T,15), S per target, the chains started from
+    ``start`` (T·S,d), x_{T−1} of each chain in target order, or by default from :func:`start_noise` of ``seed``."""
     c = torch.as_tensor(np.repeat(conditions, samples_per_target, axis=0), dtype=torch.float32, device=device)
-    gen = torch.Generator(device="cpu").manual_seed(seed)
+    x_start = start_noise(len(c), denoiser.dim, seed, chunk) if start is None else start
+    x_start = x_start.to(device=device, dtype=torch.float32)
     out = []
     for s in range(0, len(c), chunk):
-        x0 = sample(denoiser, schedule, c[s:s + chunk], generator=None if device != "cpu" else gen)
+        x0 = decode_from(denoiser, schedule, x_start[s:s + chunk], c[s:s + chunk], schedule.T - 1)
         out.append(normalizer.decode(x0).cpu().numpy().astype(np.float64))
     q = np.concatenate(out)
     return q.reshape(len(conditions), samples_per_target, -1)
