@@ -70,7 +70,7 @@ def _data(args) -> int:
                 n_t, n_c = int((ds.target_family == fi).sum()), ds.counts()[name]
                 entry[s] = {"targets": n_t, "configurations": n_c}
                 row += f" {n_t:>14,} {n_c:>14,}"
-            if "train" in built and robot in totals[name]["total_k"]:
+            if "train" in built and robot in PAPER_ROBOTS:
                 paper = totals[name]["total_k"][robot] * 1000
                 entry["paper_total"] = paper
                 entry["ratio_to_paper"] = round(entry["train"]["configurations"] / paper, 4)

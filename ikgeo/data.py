@@ -47,7 +47,7 @@ from tqdm.auto import tqdm
 from ikgeo._checks import check_choice
 from ikgeo.constraints import FAMILY_NAMES, encode_conditions, get_family
 from ikgeo.presets import content_hash, get_preset
-from ikgeo.robots import load_robot
+from ikgeo.robots import PAPER_ROBOTS, load_robot
 
 __all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy"]
 
@@ -326,7 +326,7 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
 def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
     data = preset.data
     # the paper's arms keep their historical stream indices; another arm gets one from its name
-    robot_index = (sorted(["ur5", "panda"]).index(robot.name) if robot.name in ("ur5", "panda")
+    robot_index = (sorted(PAPER_ROBOTS).index(robot.name) if robot.name in PAPER_ROBOTS
                    else 2 + zlib.crc32(robot.name.encode()) % 1_000_000)
     parts = {k: [] for k in Dataset.ARRAYS}
     offset = 0
