@@ -103,6 +103,13 @@ def models(tmp_path, monkeypatch):
     return tmp_path / "models"
 
 
+def test_resume_without_state_warns_before_replacing_weights(models, tmp_path):
+    run = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "run", steps=2)
+    (run / "resume.pt").unlink()  # what a committed, finished run looks like
+    with pytest.warns(UserWarning, match="resume.pt does not exist"):
+        train("ur5", "smoke", device="cpu", progress=False, out_dir=run, steps=2, resume=True)
+
+
 def test_resume_gives_same_weights(models, tmp_path):
     full = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "full")
     part = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "part", steps=20)

@@ -17,6 +17,7 @@ import math
 import os
 import platform
 import time
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -198,6 +199,10 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
         gen.set_state(st["generator"])
         sampler.calls = st["sampler_calls"]
         step, wall = st["step"], st["wall_seconds"]
+    elif resume and (run / "ema.pt").exists():
+        warnings.warn(f"resume: {state_path} does not exist, so training starts at step 0 and will replace "
+                      f"{run / 'ema.pt'} when it finishes (models/README.md says how to restore a committed "
+                      "run's final state from the history)", stacklevel=2)
     elif not resume:
         for f in ("loss.csv", "eval.csv"):
             if (run / f).exists():
