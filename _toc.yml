@@ -26,6 +26,8 @@ parts:
       - file: book/appendix/math_background
       - file: book/appendix/dataset_training
         sections:
+          - file: book/results/dataset_ur5
+          - file: book/results/dataset_panda
           - file: book/results/diffusion_ur5
           - file: book/results/diffusion_panda
       - file: book/appendix/id_estimation

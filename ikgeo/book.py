@@ -20,11 +20,12 @@ __all__ = ["SECTIONS", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
-SECTIONS: dict[str, tuple[str, ...]] = {"diffusion": ("ur5", "panda"), "intrinsic_dimension": ("ur5", "panda"),
+SECTIONS: dict[str, tuple[str, ...]] = {"dataset": ("ur5", "panda"), "diffusion": ("ur5", "panda"),
+                                        "intrinsic_dimension": ("ur5", "panda"),
                                         "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda")}
 # sections `run` executes by default (the size_ablation notebook reads the committed
 # results/<preset>/<robot>/size_ablation.json; it runs the sweep, about an hour at cpu, only when that file is missing)
-IN_BOOK = ("diffusion", "intrinsic_dimension", "interpolation", "size_ablation")
+IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation")
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,

@@ -47,35 +47,29 @@ def _data(args) -> int:
     """Build (or load from cache) the datasets and write results/<preset>/<robot>/dataset.json."""
 
     from ikgeo import data
+    from ikgeo.analysis.data_study import summarize
     from ikgeo.constraints import FAMILY_NAMES
     from ikgeo.presets import get_preset
-    from ikgeo.reference import paper_reference
-    from ikgeo.robots import PAPER_ROBOTS
 
     preset = get_preset(args.preset)
     robots = _robots(args.robot)
     splits = list(data.SPLITS) if args.split == "all" else [args.split]
-    totals = paper_reference()["target_sampling"]
+    seed = preset.seed if args.seed is None else args.seed
     for robot in robots:
         built = {s: data.build(robot, preset, s, args.seed, progress=not args.quiet) for s in splits}
-        report = {"robot": robot, "preset": preset.name, "seed": preset.seed if args.seed is None else args.seed,
-                  "families": {}}
+        report = summarize(robot, preset, built, seed)
+        fams = report["families"]
+        with_paper = "paper_total" in fams[FAMILY_NAMES[0]]
         print(f"\n{robot} @ {preset.name}: configurations per family")
         head = f"{'family':<20}" + "".join(f" {s + ' targets':>14} {s + ' configs':>14}" for s in splits)
-        head += f" {'paper total':>12} {'ratio':>7}" if "train" in splits and robot in PAPER_ROBOTS else ""
+        head += f" {'paper total':>12} {'ratio':>7}" if with_paper else ""
         print(head)
-        for fi, name in enumerate(FAMILY_NAMES):
-            row, entry = f"{name:<20}", {}
-            for s, ds in built.items():
-                n_t, n_c = int((ds.target_family == fi).sum()), ds.counts()[name]
-                entry[s] = {"targets": n_t, "configurations": n_c}
-                row += f" {n_t:>14,} {n_c:>14,}"
-            if "train" in built and robot in PAPER_ROBOTS:
-                paper = totals[name]["total_k"][robot] * 1000
-                entry["paper_total"] = paper
-                entry["ratio_to_paper"] = round(entry["train"]["configurations"] / paper, 4)
-                row += f" {paper:>12,} {entry['ratio_to_paper']:>7.2f}"
-            report["families"][name] = entry
+        for name in FAMILY_NAMES:
+            entry = fams[name]
+            row = f"{name:<20}" + "".join(f" {entry[s]['targets']:>14,} {entry[s]['configurations']:>14,}"
+                                          for s in splits)
+            if with_paper:
+                row += f" {entry['paper_total']:>12,} {entry['ratio_to_paper']:>7.2f}"
             print(row)
         out = results_dir(preset.name, robot) / "dataset.json"
         write_json(out, report, indent=2)
@@ -208,7 +202,9 @@ def build_parser() -> argparse.ArgumentParser:
         "data", help="generate the training / evaluation datasets (cached)",
         description="Sample targets per constraint family, solve analytic IK for every branch, remove "
                     "near-duplicates and cache the result under $IKGEO_CACHE (default .cache/ikgeo). Prints the "
-                    "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json.")
+                    "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json: "
+                    "counts, configurations per target, the worst error of any configuration against its own "
+                    "target, and the analytic dimension checked against the rank of Dh_c on the data.")
     dat.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
     dat.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
                      help="smoke: seconds, for tests; cpu: the default (the book); paper: the paper's counts")

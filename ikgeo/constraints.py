@@ -24,7 +24,8 @@ import numpy as np
 
 from ikgeo._checks import as_batch, check_rotations
 
-__all__ = ["Family", "FAMILIES", "FAMILY_NAMES", "Constraint", "get_family", "encode_conditions", "CONDITION_DIM"]
+__all__ = ["Family", "FAMILIES", "FAMILY_NAMES", "Constraint", "get_family", "encode_conditions", "pose_errors",
+           "CONDITION_DIM"]
 
 CONDITION_DIM = 15  # 3 position + 6 rotation (two columns of R*) + 6 selection
 
@@ -128,6 +129,31 @@ def _right_jacobian_inverse(r: np.ndarray) -> np.ndarray:
     return np.eye(3) + 0.5 * S + coef * (S @ S)
 
 
+def pose_errors(family, p: np.ndarray, R: np.ndarray, p_star: np.ndarray, R_star: np.ndarray):
+    """Position error (B,) mm over the axes ``family`` constrains and orientation error (B,) deg of flange poses
+    p (B,3) m, R (B,3,3) against targets p_star (B,3) or (3,) m and R_star (B,3,3) or (3,3), one per pose or
+    one for all.
+
+    Orientation: SO(3) geodesic angle for a fixed R, the angle between R e_j and R* e_j for an
+    axis constraint. An error the family does not constrain is NaN.
+    """
+    fam = get_family(family)
+    axes = list(fam.position_axes)
+    pos = np.linalg.norm((p - p_star)[..., axes], axis=-1) * 1e3 if axes else np.full(len(p), np.nan)
+    mode = fam.orientation_mode
+    if mode == "full":
+        orn = np.degrees(np.linalg.norm(so3_log(np.swapaxes(R_star, -1, -2) @ R), axis=1))
+    elif mode == "axis":
+        current = R[:, :, fam.free_axis]
+        target = np.broadcast_to(R_star[..., :, fam.free_axis], current.shape)
+        # atan2 of |cross| and dot: accurate at small angles, unlike arccos
+        orn = np.degrees(np.arctan2(np.linalg.norm(np.cross(current, target), axis=1),
+                                    np.einsum("bi,bi->b", current, target)))
+    else:
+        orn = np.full(len(p), np.nan)
+    return pos, orn
+
+
 class Constraint:
     """A task-space constraint ``c = (p*, R*, m)`` of one family.
 
@@ -195,25 +221,10 @@ class Constraint:
         return D[0] if single else D
 
     def errors(self, robot, q) -> tuple[np.ndarray, np.ndarray]:
-        """Position error (B,) mm over the constrained axes and orientation error (B,) deg.
-
-        Orientation: SO(3) geodesic angle for a fixed R, the angle between R e_j and
-        R* e_j for an axis constraint. An error the family does not constrain is NaN.
-        """
+        """Position error (B,) mm over the constrained axes and orientation error (B,) deg (:func:`pose_errors`)."""
         q, single = as_batch(q, robot.n, "q")
         p, R = robot.fk(q)
-        axes = list(self.family.position_axes)
-        pos = np.linalg.norm(p[:, axes] - self.p_star[axes], axis=1) * 1e3 if axes else np.full(len(q), np.nan)
-        mode = self.family.orientation_mode
-        if mode == "full":
-            orn = np.degrees(np.linalg.norm(so3_log(self.R_star.T @ R), axis=1))
-        elif mode == "axis":
-            target, _ = self._target_axis_frame()
-            current = R[:, :, self.family.free_axis]
-            # atan2 of |cross| and dot: accurate at small angles, unlike arccos
-            orn = np.degrees(np.arctan2(np.linalg.norm(np.cross(current, target), axis=1), current @ target))
-        else:
-            orn = np.full(len(q), np.nan)
+        pos, orn = pose_errors(self.family, p, R, self.p_star, self.R_star)
         return (pos[0], orn[0]) if single else (pos, orn)
 
     def row_errors(self, robot, q) -> np.ndarray:

@@ -49,7 +49,7 @@ from ikgeo.constraints import FAMILY_NAMES, encode_conditions, get_family
 from ikgeo.presets import content_hash, get_preset
 from ikgeo.robots import PAPER_ROBOTS, load_robot
 
-__all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy"]
+__all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy", "queries_per_round"]
 
 SPLITS = ("train", "eval")
 DATA_VERSION = 4  # bump when the generating code changes what it produces
@@ -168,6 +168,15 @@ def _sample_targets(robot, family: str, rng, count: int, heights: np.ndarray | N
     keep = {"orientation": (0, 0, 0), "plane+orientation": (0, 0, 1), "line+orientation": (0, 1, 1),
             "se3": (1, 1, 1)}[family]
     return point * np.array(keep, dtype=float), R, point
+
+
+def queries_per_round(family: str, data) -> int | str:
+    """IK queries issued per target and round of ``family`` under DataPreset ``data``: its ``queries`` for the
+    random-query families, "grid" for the two whose queries are a fixed grid (Orientation, Line+Orientation),
+    1 for SE(3) (the target pose itself)."""
+    if family in ("orientation", "line+orientation"):
+        return "grid"
+    return 1 if family == "se3" else data.sampling(family).queries
 
 
 def _sample_queries(robot, family: str, data, rng, tp, tR, point, rows: np.ndarray, nq: int):

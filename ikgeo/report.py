@@ -7,7 +7,7 @@ import json
 import subprocess
 from pathlib import Path
 
-__all__ = ["provenance", "markdown_table", "versus"]
+__all__ = ["provenance", "markdown_table", "versus", "word_list"]
 
 _REPO = Path(__file__).resolve().parent.parent
 
@@ -54,3 +54,9 @@ def versus(paper, run, digits: int = 1, ratio: bool = False, bold: bool = False,
     else:
         diff = f"{run - paper:+.{digits}f}"
     return f"{fmt_paper} / {value} ({diff})"
+
+
+def word_list(items) -> str:
+    """"a", "a and b", "a, b and c"."""
+    items = [str(i) for i in items]
+    return " and ".join(items) if len(items) < 3 else ", ".join(items[:-1]) + " and " + items[-1]

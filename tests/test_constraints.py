@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import ikgeo
+from ikgeo.constraints import pose_errors
 from ikgeo.reference import paper_reference
 
 
@@ -188,3 +189,19 @@ def test_row_errors_in_mm_and_degrees(robot, family, rng):
     np.testing.assert_allclose(np.linalg.norm(rows[:, p], axis=1), pos, rtol=1e-9)
     if o:
         np.testing.assert_allclose(np.linalg.norm(rows[:, o], axis=1), orn, rtol=2e-3)
+
+
+@pytest.mark.parametrize("family", list(ikgeo.FAMILIES))
+def test_pose_errors_with_one_target_per_pose_match_each_constraint(robot, family, rng):
+    """pose_errors against stacked per-row targets (the dataset check) equals Constraint.errors target by target."""
+    q = robot.random_configurations(12, rng)
+    targets = robot.random_configurations(3, rng)
+    tp, tR = robot.fk(targets)
+    owner = np.arange(12) % 3
+    p, R = robot.fk(q)
+    pos, orn = pose_errors(family, p, R, tp[owner], tR[owner])
+    for t in range(3):
+        ref_pos, ref_orn = ikgeo.Constraint(family, tp[t], tR[t]).errors(robot, q[owner == t])
+        np.testing.assert_allclose(pos[owner == t], ref_pos, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(orn[owner == t], ref_orn, rtol=1e-12, atol=1e-9)
+    assert np.isfinite(pos).all() == bool(ikgeo.FAMILIES[family].position_axes)

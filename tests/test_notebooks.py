@@ -19,7 +19,8 @@ def smoke_env(tmp_path_factory):
 
 @pytest.mark.parametrize("section", list(book.SECTIONS))
 def test_notebook_executes_at_smoke(smoke_env, section):
-    params = {"diffusion": {"train_targets": 2, "samples_per_target": 2}, "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
+    params = {"dataset": {"rank_samples": 3, "flange_samples": 500},
+              "diffusion": {"train_targets": 2, "samples_per_target": 2}, "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
               "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1}}[section]
     paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
     nb = nbformat.read(paths[0], as_version=4)
@@ -39,13 +40,23 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         anatomy = res["families"]["plane"]["score_anatomy"]
         assert len(anatomy["constraint_rows"]) == 1 and len(anatomy["tangent"]) == 5  # UR5 plane: k = 1, n − k = 5
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == {"diffusion": 2, "intrinsic_dimension": 5, "interpolation": 5, "size_ablation": 1}[section]
+    assert pngs == {"dataset": 1, "diffusion": 2, "intrinsic_dimension": 5, "interpolation": 5, "size_ablation": 1}[section]
     if section == "diffusion":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").read_text())
         assert res["params"]["samples_per_target"] == 2 and res["params"]["train_targets"] == 2
         assert set(res["families"]["se3"]) >= {"k", "heldout", "train", "exact_start", "renoised"}
         assert set(res["families"]["se3"]["heldout"]["orn_deg"]) == {"median", "ci_low", "ci_high"}
         assert list(res["families"]["se3"]["exact_start"]["rows"]) == ["p_x", "p_y", "p_z", "rot x*", "rot y*", "rot z*"]
+    if section == "dataset":
+        res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "dataset.json").read_text())
+        assert res["workspace"] == {"r_min": 0.20, "r_max": 0.70, "z_min": -0.10, "z_max": 0.80}
+        for name, e in res["families"].items():
+            assert e["rank_id"] == e["analytic_id"], name  # the data's rank Dh_c agrees with n − k
+            for split in ("train", "eval"):
+                assert e[split]["max_pos_mm"] is None or e[split]["max_pos_mm"] < 1e-6, (name, split)
+                assert e[split]["max_orn_deg"] is None or e[split]["max_orn_deg"] < 1e-6, (name, split)
+        text = "".join(c.source for c in nb.cells if c.cell_type == "code")
+        assert "rank_samples = 3" in text
     if section == "size_ablation":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "size_ablation.json").read_text())
         assert set(res["families"]["se3"]) >= {"sizes", "pos_mm", "orn_deg", "joint", "k", "analytic_id"}

@@ -30,6 +30,27 @@ target_sampling:          # Table tab:target-sampling: targets, cap per target (
   line+orientation:  {targets: 800,  cap: 500,  total_k: {ur5: 240, panda: 95}}
   se3:               {targets: 8000, cap: null, total_k: {ur5: 62,  panda: 255}}
 
+training_hyperparameters:  # Table tab:training-hparams (shared by both arms; only the input dimension differs)
+  width: 512                # hidden width
+  depth: 10                 # residual blocks
+  expansion: 4              # MLP inner expansion
+  emb: 384                  # embedding width (time, condition)
+  parameters_m: 25.6        # millions
+  T: 100                    # diffusion steps
+  beta_min: 1.0e-4          # sigmoid schedule
+  beta_max: 2.0e-2
+  sampler_steps: 100        # DDIM, eta = 0
+  eta: 0.0
+  optimizer: AdamW
+  lr: 2.0e-4
+  weight_decay: 1.0e-5
+  batch: 512
+  steps: 500000
+  grad_clip: 1.0
+  cond_dropout: 0.10
+  ema_decay: 0.9995
+  ema_warmup: 1000
+
 panda_q7_interval: [-2.9671, 2.9671]   # Appendix "IK solver and solution recovery" (the URDF says ±2.8973)
 
 size_sweep_compare:       # Table tab:size-sweep-compare: median errors, position mm / orientation deg (null = not fixed)

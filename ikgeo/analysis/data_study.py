@@ -1,0 +1,134 @@
+"""The training data of one arm, measured; written to ``results/<preset>/<robot>/dataset.json``.
+
+:func:`summarize` reads built datasets (:func:`ikgeo.data.build`) and reports, per family
+(keys of :data:`ikgeo.FAMILY_NAMES`):
+
+* ``k``, ``analytic_id`` (n − k) and ``rank_id``: n minus the median numerical rank of
+  Dh_c (tolerance 1e-6) at up to ``rank_samples`` training configurations of the family,
+  an independent check that the analytic dimension holds on the data;
+* ``cap`` and ``queries`` (the preset's per-target cap, None = every branch, and IK queries
+  per target and round, "grid" for the two grid families: :func:`ikgeo.data.queries_per_round`);
+* per split (``train``, ``eval``): ``targets``, ``configurations``, ``per_target``
+  ({min, median, max} configurations per target) and ``max_pos_mm`` / ``max_orn_deg``, the
+  worst constraint error of any configuration against its own target (forward kinematics
+  of q, in the frame the sample errors use; null where the family leaves it free);
+* for the arms the paper studies, with the train split: ``paper_total`` and
+  ``ratio_to_paper`` (configurations kept / the paper's total, Table
+  ``tab:target-sampling``).
+
+Top level: ``robot``, ``preset``, ``seed``, ``n`` (joints), ``workspace`` ({r_min, r_max,
+z_min, z_max} of the sampling shell, metres).
+
+:func:`training_settings` lists a preset's network and optimisation settings beside the
+paper's Table ``tab:training-hparams``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ikgeo.constraints import FAMILIES, FAMILY_NAMES, pose_errors
+
+__all__ = ["summarize", "training_settings", "worst_errors"]
+
+
+def worst_errors(robot, ds, family: str, chunk: int = 200_000) -> tuple[float | None, float | None]:
+    """Largest position (mm) and orientation (deg) error of the ``family`` rows of dataset ``ds`` against their
+    own targets (None where the family leaves that quantity free); forward kinematics in chunks of ``chunk``
+    rows."""
+    rows = np.flatnonzero(ds.family == FAMILY_NAMES.index(family))
+    pos, orn = np.full(len(rows), np.nan), np.full(len(rows), np.nan)
+    for s in range(0, len(rows), chunk):
+        r = rows[s:s + chunk]
+        p, R = robot.fk(ds.q[r])
+        t = ds.target[r]
+        pos[s:s + chunk], orn[s:s + chunk] = pose_errors(family, p, R, ds.target_p[t], ds.target_R[t])
+    return (None if np.isnan(pos).all() else float(np.nanmax(pos)),
+            None if np.isnan(orn).all() else float(np.nanmax(orn)))
+
+
+def _rank_id(robot, ds, family: str, count: int, rng: np.random.Generator) -> int:
+    """n − median numerical rank of Dh_c at ``count`` training configurations of ``family`` drawn at random."""
+    targets = rng.choice(ds.family_targets(family), size=count)
+    ranks = []
+    for t in targets:
+        Q = ds.solutions_of(t)
+        q = Q[rng.integers(len(Q))]
+        ranks.append(np.linalg.matrix_rank(ds.constraint(t).jacobian(robot, q), tol=1e-6))
+    return robot.n - int(np.median(ranks))
+
+
+def summarize(robot, preset, datasets: dict, seed: int, rank_samples: int = 20) -> dict:
+    """The ``dataset.json`` report of ``datasets`` ({split: Dataset}) built for ``robot`` at ``preset``."""
+    from ikgeo.data import queries_per_round
+    from ikgeo.presets import get_preset
+    from ikgeo.reference import paper_reference
+    from ikgeo.robots import PAPER_ROBOTS, load_robot
+
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    if isinstance(rank_samples, bool) or not isinstance(rank_samples, int) or rank_samples < 1:
+        raise ValueError(f"rank_samples must be a positive integer, got {rank_samples!r}")
+    totals = paper_reference()["target_sampling"]
+    rng = np.random.default_rng(seed)
+    r_min, r_max, z_min, z_max = robot.spec.workspace
+    report = {"robot": robot.name, "preset": preset.name, "seed": seed, "n": robot.n,
+              "workspace": {"r_min": r_min, "r_max": r_max, "z_min": z_min, "z_max": z_max}, "families": {}}
+    for fi, name in enumerate(FAMILY_NAMES):
+        sampling = preset.data.sampling(name)
+        entry = {"k": FAMILIES[name].k, "analytic_id": FAMILIES[name].intrinsic_dimension(robot.n),
+                 "cap": sampling.cap, "queries": queries_per_round(name, preset.data)}
+        for split, ds in datasets.items():
+            per_target = np.bincount(ds.target, minlength=len(ds.target_family))[ds.target_family == fi]
+            worst = worst_errors(robot, ds, name)
+            entry[split] = {"targets": int((ds.target_family == fi).sum()), "configurations": ds.counts()[name],
+                            "per_target": {"min": int(per_target.min()), "median": float(np.median(per_target)),
+                                           "max": int(per_target.max())},
+                            "max_pos_mm": worst[0], "max_orn_deg": worst[1]}
+        if "train" in datasets:
+            entry["rank_id"] = _rank_id(robot, datasets["train"], name, rank_samples, rng)
+            if robot.name in PAPER_ROBOTS:
+                paper = totals[name]["total_k"][robot.name] * 1000
+                entry["paper_total"] = paper
+                entry["ratio_to_paper"] = round(entry["train"]["configurations"] / paper, 4)
+        report["families"][name] = entry
+    return report
+
+
+def training_settings(preset) -> list[tuple[str, str, str]]:
+    """Rows (setting, the paper's value, ``preset``'s value) of Table ``tab:training-hparams``; the paper's values
+    come from ``paper.yaml``, the preset's from its configuration (parameters counted on a built denoiser)."""
+    from ikgeo.diffusion.model import Denoiser
+    from ikgeo.presets import get_preset
+    from ikgeo.reference import paper_reference
+
+    preset = get_preset(preset)
+    ref = paper_reference()["training_hyperparameters"]
+    m, t, d = preset.model, preset.train, preset.diffusion
+    n_par = sum(p.numel() for p in Denoiser(12, 15, m).parameters())  # the UR5's input (the Franka's adds 0.2 %)
+    if t.lr_schedule == "constant":
+        lr = f"{t.lr:g}"
+    else:
+        starts = [(0, t.lr), *t.restarts]
+        lr = (f"{len(starts)} cosine cycle{'s' if len(starts) > 1 else ''} ({t.lr_warmup:,} warm-up steps, decay to "
+              f"{t.lr_final_frac:.0%} of the peak): " + ", ".join(f"{lr_:g} from step {s:,}" for s, lr_ in starts))
+    return [
+        ("hidden width", f"{ref['width']}", f"{m.width}"),
+        ("residual blocks", f"{ref['depth']}", f"{m.depth}"),
+        ("MLP inner expansion", f"{ref['expansion']}×", f"{m.expansion}×"),
+        ("embedding width (time, condition)", f"{ref['emb']}", f"{m.emb}"),
+        ("parameters (UR5 input)", f"{ref['parameters_m']}M", f"{n_par / 1e6:.2f}M"),
+        ("diffusion steps T", f"{ref['T']}", f"{d.T}"),
+        ("noise schedule", f"sigmoid β ∈ [{ref['beta_min']:g}, {ref['beta_max']:g}]",
+         f"sigmoid β ∈ [{d.beta_min:g}, {d.beta_max:g}]"),
+        ("sampler", f"DDIM, {ref['sampler_steps']} steps, η = {ref['eta']:g}", f"DDIM, {d.T} steps, η = 0"),
+        ("optimiser", ref["optimizer"], "AdamW"),
+        ("learning rate", f"{ref['lr']:g}", lr),
+        ("weight decay", f"{ref['weight_decay']:g}", f"{t.weight_decay:g}"),
+        ("batch size", f"{ref['batch']}", f"{t.batch}"),
+        ("training steps", f"{ref['steps']:,}", f"{t.steps:,}"),
+        ("gradient clipping", f"{ref['grad_clip']:g}", f"{t.grad_clip:g}"),
+        ("condition dropout", f"{ref['cond_dropout']:.2f}", f"{t.cond_dropout:.2f}"),
+        ("EMA decay (warm-up)", f"{ref['ema_decay']:g} ({ref['ema_warmup']:,} steps)",
+         f"{t.ema_decay:g} ({t.ema_warmup:,} steps)"),
+    ]

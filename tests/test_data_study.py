@@ -1,0 +1,50 @@
+"""The dataset report (``ikgeo.analysis.data_study``): its checks can fail, and the `paper` preset's
+settings equal the paper's Table tab:training-hparams."""
+
+import numpy as np
+import pytest
+
+import ikgeo
+from ikgeo import data
+from ikgeo.analysis.data_study import summarize, training_settings, worst_errors
+
+
+@pytest.fixture(scope="module")
+def smoke_train():
+    return data.build("panda", "smoke", "train", progress=False, use_cache=False)
+
+
+def test_worst_error_sees_a_configuration_filed_under_the_wrong_target(smoke_train):
+    robot = ikgeo.load_robot("panda")
+    assert max(v for v in worst_errors(robot, smoke_train, "se3") if v is not None) < 1e-6
+    rows = np.flatnonzero(smoke_train.family == ikgeo.FAMILY_NAMES.index("se3"))
+    bad = smoke_train.q.copy()
+    bad[rows[3], 0] += 0.01  # 10 mrad on the base joint: millimetres at the flange
+    broken = type(smoke_train)(**{**smoke_train.__dict__, "q": bad})
+    pos, orn = worst_errors(robot, broken, "se3")
+    assert pos > 1.0 and orn > 0.1
+
+
+def test_summary_counts_and_rank_check(smoke_train):
+    report = summarize("panda", "smoke", {"train": smoke_train}, seed=0, rank_samples=4)
+    assert report["n"] == 7 and report["workspace"]["r_max"] == 0.85
+    for i, (name, e) in enumerate(report["families"].items()):
+        assert e["train"]["configurations"] == int((smoke_train.family == i).sum())
+        assert e["rank_id"] == e["analytic_id"] == 7 - ikgeo.FAMILIES[name].k
+        assert e["train"]["per_target"]["min"] >= 1
+        if e["cap"] is not None:
+            assert e["train"]["per_target"]["max"] <= e["cap"]
+    assert report["families"]["orientation"]["queries"] == "grid"
+    with pytest.raises(ValueError, match="rank_samples must be a positive integer"):
+        summarize("panda", "smoke", {"train": smoke_train}, seed=0, rank_samples=0)
+
+
+def test_paper_preset_has_the_papers_training_settings():
+    rows = training_settings("paper")
+    for setting, paper, ours in rows:
+        if setting.startswith("parameters"):
+            assert abs(float(ours.rstrip("M")) - float(paper.rstrip("M"))) <= 0.01 * float(paper.rstrip("M"))
+        else:
+            assert paper == ours, setting
+    cpu = {s: o for s, _, o in training_settings("cpu")}
+    assert cpu["hidden width"] == "256" and cpu["learning rate"].startswith("4 cosine cycles")
