@@ -9,6 +9,7 @@ parts:
       - file: book/background/intrinsic_dimension
   - caption: Results
     chapters:
+      - file: book/results/summary
       - file: book/results/intrinsic_dimension
         sections:
           - file: book/results/intrinsic_dimension_ur5

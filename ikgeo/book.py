@@ -16,16 +16,19 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
-__all__ = ["SECTIONS", "execute", "build"]
+__all__ = ["SECTIONS", "ONCE", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
 SECTIONS: dict[str, tuple[str, ...]] = {"dataset": ("ur5", "panda"), "diffusion": ("ur5", "panda"),
                                         "intrinsic_dimension": ("ur5", "panda"),
                                         "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda")}
+# sections executed once per call, after the others (they read the others' results), into
+# book/results/<section>.ipynb with the parameter ``robots`` (the arms of the call) instead of ``robot``
+ONCE: dict[str, tuple[str, ...]] = {"summary": ("ur5", "panda")}
 # sections `run` executes by default (the size_ablation notebook reads the committed
 # results/<preset>/<robot>/size_ablation.json; it runs the sweep, about an hour at cpu, only when that file is missing)
-IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation")
+IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation", "summary")
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
@@ -42,21 +45,22 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     from ikgeo.presets import get_preset
 
     get_preset(preset)
-    sections = list(IN_BOOK) if not sections else [check_choice(s, list(SECTIONS), "section") for s in sections]
+    sections = list(IN_BOOK) if not sections else [check_choice(s, [*SECTIONS, *ONCE], "section") for s in sections]
     out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
     if robots is not None:
         from ikgeo.robots import ROBOTS
 
         robots = [check_choice(r, list(ROBOTS), "robot") for r in robots]
-    todo = [(s, r) for s in sections for r in (SECTIONS[s] if robots is None else robots)]
+    todo = [(s, r) for s in sections if s in SECTIONS for r in (SECTIONS[s] if robots is None else robots)]
+    once = [s for s in sections if s in ONCE]
     cores = os.cpu_count() or 1
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
     jobs = max(1, min(jobs or min(2, cores), len(todo) or 1))
     threads = max(1, cores // jobs)
     args = [(s, r, preset, parameters or {}, str(out_dir), threads) for s, r in todo]
-    bar = tqdm(total=len(todo), desc="notebooks", disable=not progress)
+    bar = tqdm(total=len(todo) + len(once), desc="notebooks", disable=not progress)
     if jobs == 1:
         done = []
         for a in args:
@@ -72,13 +76,18 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
                 finished[futures[fut][:2]] = fut.result()  # re-raises a notebook's error here
                 bar.update()
         done = [finished[a[:2]] for a in args]
+    for s in once:  # after the per-robot pages, whose results they read
+        arms = list(ONCE[s] if robots is None else robots)
+        done.append(_execute_one(s, None, preset, {"robots": arms, **(parameters or {})}, str(out_dir), cores))
+        bar.update()
     bar.close()
     return done
 
 
-def _execute_one(section: str, robot: str, preset: str, parameters: dict, out_dir: str, threads: int) -> Path:
-    """Execute one section for one robot into ``out_dir/<section>_<robot>.ipynb`` (atomic: a failed run writes
-    nothing), its kernel limited to ``threads`` threads."""
+def _execute_one(section: str, robot: str | None, preset: str, parameters: dict, out_dir: str, threads: int) -> Path:
+    """Execute one section for one robot into ``out_dir/<section>_<robot>.ipynb`` (robot None, a section of
+    ``ONCE``: ``out_dir/<section>.ipynb``; atomic: a failed run writes nothing), its kernel limited to ``threads``
+    threads."""
     from unittest import mock
 
     env = {k: str(threads) for k in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
@@ -86,16 +95,16 @@ def _execute_one(section: str, robot: str, preset: str, parameters: dict, out_di
         return _execute_into(section, robot, preset, parameters, Path(out_dir))
 
 
-def _execute_into(section: str, robot: str, preset: str, parameters: dict, out_dir: Path) -> Path:
+def _execute_into(section: str, robot: str | None, preset: str, parameters: dict, out_dir: Path) -> Path:
     import jupytext
     import papermill as pm
 
-    out = out_dir / f"{section}_{robot}.ipynb"
+    out = out_dir / (f"{section}.ipynb" if robot is None else f"{section}_{robot}.ipynb")
     tmp_out = out.with_name("." + out.name + ".tmp.ipynb")
     with tempfile.TemporaryDirectory() as tmp:
         src = Path(tmp) / f"{section}.ipynb"
         jupytext.write(jupytext.read(REPO / "notebooks" / f"{section}.md"), src)
-        params = {"robot": robot, "preset": preset, **parameters}
+        params = {"preset": preset, **parameters} if robot is None else {"robot": robot, "preset": preset, **parameters}
         try:
             pm.execute_notebook(str(src), str(tmp_out), parameters=params, cwd=str(REPO), progress_bar=False,
                                 kernel_name="python3")
@@ -107,8 +116,8 @@ def _execute_into(section: str, robot: str, preset: str, parameters: dict, out_d
     return out
 
 
-def _sanitize(path: Path, robot: str) -> None:
-    """Name the robot in the page title and figure labels; drop volatile papermill timings and stderr."""
+def _sanitize(path: Path, robot: str | None) -> None:
+    """Name the robot (if any) in the page title and figure labels; drop volatile papermill timings and stderr."""
     import nbformat
 
     from ikgeo.robots import ROBOTS
@@ -119,11 +128,11 @@ def _sanitize(path: Path, robot: str) -> None:
         cell.metadata.pop("papermill", None)
         cell.metadata.pop("execution", None)
         fig = cell.metadata.get("mystnb", {}).get("figure")
-        if fig and "name" in fig and not fig["name"].endswith("-" + robot):
+        if robot and fig and "name" in fig and not fig["name"].endswith("-" + robot):
             fig["name"] = f"{fig['name']}-{robot}"  # one page per robot: figure labels must differ
         if cell.cell_type == "code":
             cell.outputs = [o for o in cell.get("outputs", []) if not (o.get("name") == "stderr")]
-    for cell in nb.cells:
+    for cell in nb.cells if robot else []:
         if cell.cell_type == "markdown" and cell.source.lstrip().startswith("# "):
             first, _, rest = cell.source.lstrip().partition("\n")
             cell.source = f"{first} — {ROBOTS[robot].label}\n{rest}"

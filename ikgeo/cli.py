@@ -186,6 +186,8 @@ def _book(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from ikgeo import book
+
     parser = argparse.ArgumentParser(
         prog="python -m ikgeo",
         description="ikgeo: executable edition of 'Exploring the Intrinsic Geometry of Diffusion Models "
@@ -270,11 +272,13 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="execute the book's notebooks (papermill) and build the book",
         description="Convert notebooks/<section>.md with jupytext, execute each with papermill for each robot into "
                     "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset), then "
-                    "build the book with `jupyter-book build . -W` into _build/html.")
+                    "the summary page once into book/results/summary.ipynb, then build the book with "
+                    "`jupyter-book build . -W` into _build/html.")
     run.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
     run.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
     run.add_argument("--only", action="append", metavar="SECTION",
-                     help="run only this section (repeatable); sections: " + ", ".join(__import__("ikgeo.book").book.SECTIONS))
+                     help="run only this section (repeatable); sections: " + ", ".join([*book.SECTIONS, *book.ONCE])
+                     + " (summary reads the others' results files)")
     run.add_argument("--retrain", action="store_true",
                      help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
                           "exists; overwrites models/<robot>-<preset>/) instead of using the committed checkpoints")

@@ -12,7 +12,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
 __all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "score_anatomy", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
-           "se3_branch", "id_vs_interp", "size_sweep", "learning_curves", "sample_starts", "dataset_overview"]
+           "se3_branch", "id_vs_interp", "size_sweep", "learning_curves", "sample_starts", "dataset_overview", "paper_ratios"]
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9, "axes.spines.top": False,
                      "axes.spines.right": False, "svg.hashsalt": "ikgeo"})
@@ -449,5 +449,38 @@ def dataset_overview(result: dict, flange_r: np.ndarray, flange_z: np.ndarray):
     ax2.set_xlabel("flange radius r [m]")
     ax2.set_ylabel("flange height z [m]")
     ax2.set_title("training configurations (dashed: shell)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def paper_ratios(rows: list[dict], factor: float = 2.0):
+    """This run's median error ÷ the paper's (log axis) for every family and metric the paper reports, one panel
+    per section ("samples", "interpolation"), one marker colour per robot, the band ≤ ``factor`` shaded
+    (``rows``: :func:`ikgeo.analysis.scorecard.error_ratios`)."""
+    sections = [s for s in ("samples", "interpolation") if any(r["section"] == s for r in rows)]
+    titles = {"samples": "DDIM samples (vs jointly-trained model)", "interpolation": "linear interpolation paths"}
+    robots = list(dict.fromkeys(r["robot"] for r in rows))
+    keys = [(f, m) for f in FAMILY_NAMES for m in ("pos_mm", "orn_deg") if any(r["family"] == f and r["metric"] == m
+                                                                              for r in rows)]
+    fig, axes = plt.subplots(1, max(1, len(sections)), figsize=(8.0, 0.24 * len(keys) + 1.3), sharey=True,
+                             squeeze=False)
+    y = {k: i for i, k in enumerate(keys[::-1])}
+    marks = dict(zip(robots, "oDs^v"))
+    for ax, section in zip(axes[0], sections):
+        ax.axvspan(1 / 100, factor, color="0.93", zorder=0)
+        ax.axvline(1.0, color="0.6", lw=0.8, ls=":")
+        ax.axvline(factor, color="0.4", lw=0.9, ls="--")
+        for j, robot in enumerate(robots):
+            pts = [r for r in rows if r["section"] == section and r["robot"] == robot]
+            ax.scatter([r["ratio"] for r in pts], [y[(r["family"], r["metric"])] + 0.15 - 0.3 * j for r in pts],
+                       marker=marks[robot], s=18, color=robot_colour(robot), label=ROBOTS[robot].label, zorder=3)
+        vals = [r["ratio"] for r in rows]
+        ax.set_xlim(min(0.5, min(vals) / 1.3), max(factor * 1.5, max(vals) * 1.3))
+        _log_axis(ax, "x")
+        ax.set_xlabel("this run ÷ paper (median error)")
+        ax.set_title(titles[section], fontsize=9)
+    axes[0][0].set_yticks(list(y.values()), [f"{FAMILIES[f].label}, {'position' if m == 'pos_mm' else 'orientation'}"
+                                             for f, m in y], fontsize=7)
+    axes[0][0].legend(fontsize=7, frameon=False, loc="upper right")
     fig.tight_layout()
     return fig

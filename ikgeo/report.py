@@ -7,7 +7,7 @@ import json
 import subprocess
 from pathlib import Path
 
-__all__ = ["provenance", "markdown_table", "versus", "word_list"]
+__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "word_list"]
 
 _REPO = Path(__file__).resolve().parent.parent
 
@@ -29,6 +29,12 @@ def provenance(robot: str, preset: str) -> str:
     sha = meta.get("ema_sha256", "none")[:12]
     return (f"*Produced from preset `{preset}`, checkpoint `{robot}-{preset}` (sha256 `{sha}…`, step "
             f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}.*")
+
+
+def results_provenance(preset: str) -> str:
+    """One Markdown line for a page built from results files rather than one checkpoint: preset, commit, date."""
+    return (f"*Produced from the `{preset}` results files, git commit `{_git_commit()}`, on "
+            f"{_dt.date.today().isoformat()}.*")
 
 
 def markdown_table(header: list[str], rows: list[list]) -> str:

@@ -1,6 +1,6 @@
 """nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
 their own outputs (tables, numbers, text). CI checks the data, trained-model, intrinsic-dimension
-and size-ablation pages of each robot; ``make check-book`` checks every page."""
+and size-ablation pages of each robot and the summary; ``make check-book`` checks every page."""
 
 import os
 import shutil
@@ -22,6 +22,20 @@ SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
 READS = {"size_ablation": ["size_ablation.json"]}
 
 
+def _nbval(nb, results):
+    env = {**os.environ, "IKGEO_RESULTS": str(results)}
+    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env",
+                           "-p", "no:cacheprovider", str(nb)], cwd=REPO, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+
+
+def test_committed_summary_reproduces(tmp_path):
+    """The summary page recomputes every verdict from copies of the committed results files."""
+    for robot in ("ur5", "panda"):
+        shutil.copytree(REPO / "results" / "cpu" / robot, tmp_path / "results" / "cpu" / robot)
+    _nbval(BOOK / "summary.ipynb", tmp_path / "results")
+
+
 @pytest.mark.parametrize("page", CI_PAGES)
 def test_committed_page_reproduces(page, tmp_path):
     nb = BOOK / page
@@ -35,7 +49,4 @@ def test_committed_page_reproduces(page, tmp_path):
         for r in ("ur5", "panda"):
             (tmp_path / "results" / "cpu" / r).mkdir(parents=True, exist_ok=True)
             shutil.copy(REPO / "results" / "cpu" / r / name, tmp_path / "results" / "cpu" / r / name)
-    env = {**os.environ, "IKGEO_RESULTS": str(tmp_path / "results")}
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env",
-                           "-p", "no:cacheprovider", str(nb)], cwd=REPO, env=env, capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
+    _nbval(nb, tmp_path / "results")

@@ -67,6 +67,20 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         assert set(e) >= {"t_bar", "lin", "sph", "rho_med", "nu_med", "tau_med", "tau_p5", "tau_rand", "delta_rel"}
 
 
+def test_summary_page_reads_the_sections_results(smoke_env):
+    """Runs after the per-section pages above (same module environment), from their smoke results files."""
+    paths = book.execute(["summary"], ["ur5"], "smoke", out_dir=smoke_env / "book", progress=False)
+    assert paths == [smoke_env / "book" / "summary.ipynb"]
+    nb = nbformat.read(paths[0], as_version=4)
+    assert not [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
+    assert nb.cells[0].source.startswith("# What reproduces")  # no robot appended: one page for all arms
+    res = json.loads((smoke_env / "results" / "smoke" / "summary.json").read_text())
+    assert res["robots"] == ["ur5"] and {v["section"] for v in res["verdicts"]} == {
+        "intrinsic_dim", "interpolation", "samples", "size_ablation"}
+    pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
+    assert pngs == 1
+
+
 def test_bad_parameter_fails_in_first_cell(smoke_env):
     import papermill as pm
 

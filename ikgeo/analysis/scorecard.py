@@ -1,0 +1,186 @@
+"""Which of the paper's claims hold in this run: one verdict per claim and arm, read from the results files.
+
+:func:`scorecard` reads ``results/<preset>/<robot>/{intrinsic_dim,interpolation,samples,size_ablation}.json``
+(written by the sections' pages) and returns a list of verdicts, each a dict with
+
+* ``section``: the results file it rests on (``intrinsic_dim``, ``interpolation``, ``samples``,
+  ``size_ablation``); ``robot``;
+* ``claim``: the paper's claim in this project's words, with the test applied;
+* ``passed`` / ``total``: conditions that meet it, of those it applies to (None for a claim about the arm as
+  a whole);
+* ``holds``: True / False, or None where the results file is missing;
+* ``misses``: the conditions that do not meet it, named ("Line + Orientation: 4 vs 3");
+* ``caveat``: what the verdict rests on where that weakens it (the size ablation's undertrained models), or "";
+* ``measured``: the arm-specific value the test used or found ("K ≤ 24", "×42.7"), or "".
+
+The tests are those the issues set as goals: Score-SVD† equal to n − k on every condition, Score-SVD on the
+positive-dimensional ones, the canonical t inside the range of exact recovery, saturation at n − k once K
+passes twice the ambient dimension, the baselines' drift, linear-interpolation errors within 2× of the paper,
+τ above a random direction, the UR5 SE(3) ρ at least 10× below the arm's other conditions, sample errors
+within 2× of the paper, and the size-ablation findings of :func:`ikgeo.analysis.size_ablation.findings`.
+"""
+
+from __future__ import annotations
+
+import json
+
+from ikgeo.constraints import FAMILIES
+
+__all__ = ["CLOSE", "FACTOR", "error_ratios", "scorecard"]
+
+_UNIT = {"pos_mm": " mm", "orn_deg": "°"}
+_NAME = {"pos_mm": "position", "orn_deg": "orientation"}
+_ESTIMATOR = {"mle_nn10": "MLE (NN=10)", "pca90": "PCA (90 %)", "pca99": "PCA (99 %)"}
+CLOSE = 0.5    # an ID estimate (a median over targets) counts as exact within this of n − k
+FACTOR = 2.0   # an error "within 2× of the paper": this run ≤ FACTOR × the paper's value
+
+
+def _verdict(section, robot, claim, passed, total, misses, holds=None, caveat: str = "", measured: str = "") -> dict:
+    return {"section": section, "robot": robot, "claim": claim, "passed": passed, "total": total,
+            "holds": (passed == total) if holds is None else holds, "misses": misses, "caveat": caveat,
+            "measured": measured}
+
+
+def _label(fam: str) -> str:
+    return FAMILIES[fam].label
+
+
+def id_verdicts(res: dict, robot: str) -> list[dict]:
+    """Claims of Section "Recovering ID" on one arm's ``intrinsic_dim.json``."""
+    fams, t = res["families"], res["params"]["t"]
+    out = []
+    for key, name, positive in (("score_svd_dagger", "Score-SVD†", False), ("score_svd", "Score-SVD", True)):
+        use = {f: e for f, e in fams.items() if not positive or e["analytic_id"] > 0}
+        miss = [f"{_label(f)}: {e[key]:g} vs {e['analytic_id']}" for f, e in use.items()
+                if abs(e[key] - e["analytic_id"]) >= CLOSE]
+        scope = "positive-dimensional condition" if positive else "condition"
+        out.append(_verdict("intrinsic_dim", robot, f"{name} (median over targets) equals n − k on every {scope}",
+                            len(use) - len(miss), len(use), miss, measured=f"t = {t}, K = {res['params']['K']}"))
+    tv, miss = res["t_sweep"]["values"], []
+    for f, s in res["t_sweep"]["families"].items():
+        ok = [v for v, r in zip(tv, s["score_svd_dagger"]) if abs(r["median"] - fams[f]["analytic_id"]) < CLOSE]
+        if t not in ok:
+            miss.append(f"{_label(f)}: exact at t = " + (f"{min(ok)}–{max(ok)}" if ok else "none of the sweep"))
+    out.append(_verdict("intrinsic_dim", robot, "the canonical t lies inside the range of t where Score-SVD† is "
+                        "exact", len(fams) - len(miss), len(fams), miss, measured=f"t = {t}"))
+    kv = res["K_sweep"]["values"]
+    ambient = len(next(iter(fams.values()))["spectrum_mean"])
+    by = min((k for k in kv if k >= 2 * ambient), default=max(kv))
+    miss = []
+    for f, s in res["K_sweep"]["families"].items():
+        exact = [abs(r["median"] - fams[f]["analytic_id"]) < CLOSE for r in s["score_svd_dagger"]]
+        start = next((k for i, k in enumerate(kv) if all(exact[i:])), None)
+        if start is None or start > by:
+            miss.append(f"{_label(f)}: " + (f"exact from K = {start}" if start else "not exact at the largest K"))
+    out.append(_verdict("intrinsic_dim", robot, "Score-SVD† settles at n − k once K reaches twice the ambient "
+                        "dimension (the first K of the sweep at or above it) and stays there", len(fams) - len(miss),
+                        len(fams), miss, measured=f"K ≥ {by}"))
+    high = max(fams, key=lambda f: fams[f]["analytic_id"])
+    low = min(fams, key=lambda f: fams[f]["analytic_id"])
+    checks = [("mle_nn10", high, -1), ("pca90", high, -1), ("pca99", low, +1)]  # (estimator, family, direction)
+    miss = []
+    for key, f, sign in checks:
+        v, a = fams[f][key], fams[f]["analytic_id"]
+        if v is None or sign * (v - a) < CLOSE:
+            miss.append(f"{_ESTIMATOR[key]} on {_label(f)}: " + ("no valid samples" if v is None else f"{v:g} vs {a}"))
+    out.append(_verdict("intrinsic_dim", robot, "the neighbourhood baselines drift: MLE and PCA (90 %) "
+                        "underestimate the highest dimension, PCA (99 %) overestimates the lowest",
+                        len(checks) - len(miss), len(checks), miss))
+    return out
+
+
+def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
+    """This run's median errors against the paper's, one row per family and metric the paper reports:
+    ``{robot, section, family, metric ("pos_mm" / "orn_deg"), ours, paper, ratio}``. ``section``: "samples"
+    (``samples.json`` against the paper's jointly-trained model) or "interpolation" (the linear paths of
+    ``interpolation.json`` against Table tab:interp-full)."""
+    from ikgeo.reference import paper_values
+
+    if section not in ("samples", "interpolation"):
+        raise ValueError(f"section must be 'samples' or 'interpolation', got {section!r}")
+    table = paper_values("interpolation_errors", robot) if section == "interpolation" else None
+    rows = []
+    for f, e in res["families"].items():
+        for metric in ("pos_mm", "orn_deg"):
+            if section == "samples":
+                ours, ref = e.get(metric), e.get(f"paper_{metric}")
+            else:
+                ours = (e["lin"].get(metric) or {}).get("median")
+                ref = ((table.get(f) or {}).get("lin", {}).get(metric) or [None])[0]
+            if ours is not None and ref:
+                rows.append({"robot": robot, "section": section, "family": f, "metric": metric, "ours": ours,
+                             "paper": ref, "ratio": ours / ref})
+    return rows
+
+
+def interp_verdicts(res: dict, robot: str) -> list[dict]:
+    """Claims of Section "Linear latent interpolation" on one arm's ``interpolation.json``."""
+    fams, out = res["families"], []
+    ratios = error_ratios("interpolation", res, robot)
+    miss = [f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.2f} vs {r['paper']:g}{_UNIT[r['metric']]} "
+            f"(×{r['ratio']:.1f})"
+            for r in ratios if r["ratio"] > FACTOR]
+    out.append(_verdict("interpolation", robot, f"the median error of linear interpolation is within {FACTOR:g}× "
+                        "of the paper's on every condition", len(ratios) - len(miss), len(ratios), miss))
+    pos = {f: e for f, e in fams.items() if e["analytic_id"] > 0}
+    miss = [f"{_label(f)}: τ {e['tau_med']:.3f} vs random {e['tau_rand']:.3f}" for f, e in pos.items()
+            if not (e["tau_med"] is not None and e["tau_med"] > e["tau_rand"])]
+    out.append(_verdict("interpolation", robot, "the decoded motion lies in the tangent space: median τ above a "
+                        "random direction's √((n−k)/n) on every positive-dimensional condition",
+                        len(pos) - len(miss), len(pos), miss))
+    discrete = [f for f, e in fams.items() if e["analytic_id"] == 0]
+    for f in discrete:
+        others = {g: e["rho_med"] for g, e in fams.items() if g != f}
+        ratio = min(others.values()) / fams[f]["rho_med"] if fams[f]["rho_med"] else float("inf")
+        out.append(_verdict("interpolation", robot, "on a discrete (ID 0) condition the decoder is nearly constant: "
+                            "ρ at least 10× below every other condition of the arm", None, None,
+                            [] if ratio >= 10 else [f"{_label(f)}: ×{ratio:.1f}"], holds=bool(ratio >= 10),
+                            measured=f"×{ratio:.1f}"))
+    return out
+
+
+def sample_verdicts(res: dict, robot: str) -> list[dict]:
+    """The sample-quality goal on one arm's ``samples.json`` (paper: Table tab:size-sweep-compare, joint)."""
+    ratios = error_ratios("samples", res, robot)
+    miss = [f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.1f} vs {r['paper']:g}{_UNIT[r['metric']]} "
+            f"(×{r['ratio']:.2f})"
+            for r in ratios if r["ratio"] > FACTOR]
+    return [_verdict("samples", robot, f"the median error of DDIM samples is within {FACTOR:g}× of the paper's "
+                     "jointly-trained model on every family", len(ratios) - len(miss), len(ratios), miss)]
+
+
+def ablation_verdicts(res: dict, robot: str) -> list[dict]:
+    """The training-set-size findings of :func:`ikgeo.analysis.size_ablation.findings`."""
+    from ikgeo.analysis.size_ablation import findings
+
+    return [_verdict("size_ablation", robot, f["claim"], None, None, [] if f["holds"] else [f["evidence"]],
+                     holds=bool(f["holds"]),
+                     caveat=("undertrained per-family models: " + ", ".join(_label(g) for g in f["undertrained"])
+                             if f["undertrained"] else "")) for f in findings(res)]
+
+
+# results file -> the function that turns it into verdicts (file contents, robot)
+VERDICTS = {"intrinsic_dim": id_verdicts, "interpolation": interp_verdicts, "samples": sample_verdicts,
+            "size_ablation": ablation_verdicts}
+
+
+def scorecard(preset: str = "cpu", robots=None) -> list[dict]:
+    """Every verdict for ``robots`` (default: the paper's two) at ``preset``; a missing results file gives one
+    verdict with ``holds`` None for its section."""
+    from ikgeo.paths import results_dir
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import PAPER_ROBOTS, load_robot
+
+    get_preset(preset)
+    robots = list(PAPER_ROBOTS if robots is None else robots)
+    out = []
+    for robot in robots:
+        load_robot(robot)
+        for section, make in VERDICTS.items():
+            path = results_dir(preset, robot) / f"{section}.json"
+            if not path.exists():
+                missing = _verdict(section, robot, f"(no {path.name}: run this section first)", None, None, [])
+                out.append({**missing, "holds": None})
+                continue
+            out.extend(make(json.loads(path.read_text()), robot))
+    return out
