@@ -104,19 +104,23 @@ def _sweep(tm, x0, c, values, t, K, which: str, gen) -> dict:
 
 
 def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t_sweep=T_SWEEP, K_sweep=K_SWEEP,
-                 baseline_samples: int = 400, write: bool = True, progress: bool = True) -> dict:
-    """Every number of the ID section for one robot; written to results/<preset>/<robot>/intrinsic_dim.json."""
+                 baseline_samples: int = 400, model=None, write: bool = True, progress: bool = True) -> dict:
+    """Every number of the ID section for one robot; written to results/<preset>/<robot>/intrinsic_dim.json.
+
+    ``model``: a :class:`ikgeo.diffusion.TrainedModel` to analyse instead of the preset's checkpoint
+    (:func:`ikgeo.diffusion.model_for`; pass ``write=False`` to leave the preset's results file alone).
+    """
     from tqdm.auto import tqdm
 
     from ikgeo import data
-    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion import model_for
     from ikgeo.diffusion.evaluate import sample_targets
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
-    tm = load_model(robot.name, preset)
+    tm = model_for(robot, preset, model)
     for name, v in (("t", t), ("K", K)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
             raise ValueError(f"{name} must be an integer, got {v!r}")

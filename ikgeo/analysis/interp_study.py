@@ -53,19 +53,23 @@ def _primary(fam) -> str:
 
 def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21, targets: int | None = None,
                             seed: int = 0, t_bar_grid=T_BAR_GRID, sweep_alpha: int = 7, sweep_targets: int | None = 10,
-                            refine: int = 0, write: bool = True, progress: bool = True) -> dict:
-    """Every number of the interpolation section for one robot (see the module docstring)."""
+                            refine: int = 0, model=None, write: bool = True, progress: bool = True) -> dict:
+    """Every number of the interpolation section for one robot (see the module docstring).
+
+    ``model``: a :class:`ikgeo.diffusion.TrainedModel` to analyse instead of the preset's checkpoint
+    (:func:`ikgeo.diffusion.model_for`; pass ``write=False`` to leave the preset's results file alone).
+    """
     from tqdm.auto import tqdm
 
     from ikgeo import data
-    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion import model_for
     from ikgeo.paths import write_results
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
-    tm = load_model(robot.name, preset)
+    tm = model_for(robot, preset, model)
     T = tm.schedule.T
     if t_bar != "auto" and (isinstance(t_bar, bool) or not isinstance(t_bar, int) or not 1 <= t_bar <= T - 1):
         raise ValueError(f"t_bar must be 'auto' or an integer in 1…{T - 1}, got {t_bar!r}")

@@ -63,13 +63,16 @@ def median_ci(errors: np.ndarray, seed: int = 0, n_resamples: int = 2000) -> dic
     return {"median": med, "ci_low": min(lo, med), "ci_high": max(hi, med)}
 
 
-def learning_curve(robot: str, preset) -> dict:
-    """Held-out errors logged during training (``eval.csv`` of the checkpoint): ``steps`` and per family
-    ``pos_mm`` / ``orn_deg`` lists (None where a value is free or missing); empty lists when nothing was logged."""
+def learning_curve(robot: str, preset, path=None) -> dict:
+    """Held-out errors logged during training (``path``, default the ``eval.csv`` of the preset's checkpoint):
+    ``steps`` and per family ``pos_mm`` / ``orn_deg`` lists (None where a value is free or missing); empty lists
+    when nothing was logged."""
+    from pathlib import Path
+
     from ikgeo.diffusion.train import model_dir
     from ikgeo.presets import get_preset
 
-    path = model_dir(robot, get_preset(preset).name) / "eval.csv"
+    path = Path(path) if path is not None else model_dir(robot, get_preset(preset).name) / "eval.csv"
     out = {"steps": [], "families": {f: {"pos_mm": [], "orn_deg": []} for f in FAMILY_NAMES}}
     if not path.exists():
         return out
@@ -110,12 +113,16 @@ def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) ->
 
 
 def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_targets: int = 30, seed: int = 0,
-                    renoise_passes: int = 2, write: bool = True, progress: bool = True) -> dict:
-    """Every number of the trained-model page for one robot (see the module docstring)."""
+                    renoise_passes: int = 2, model=None, write: bool = True, progress: bool = True) -> dict:
+    """Every number of the trained-model page for one robot (see the module docstring).
+
+    ``model``: a :class:`ikgeo.diffusion.TrainedModel` to analyse instead of the preset's checkpoint
+    (:func:`ikgeo.diffusion.model_for`; pass ``write=False`` to leave the preset's results file alone).
+    """
     from tqdm.auto import tqdm
 
     from ikgeo import data
-    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion import model_for
     from ikgeo.diffusion.evaluate import sample_targets, start_noise
     from ikgeo.paths import write_results
     from ikgeo.presets import get_preset
@@ -127,7 +134,7 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
             raise ValueError(f"{name} must be a {'non-negative' if name == 'seed' else 'positive'} integer, got {v!r}")
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
-    tm = load_model(robot.name, preset)
+    tm = model_for(robot, preset, model)
     ev = data.build(robot, preset, "eval", progress=progress)
     tr = data.build(robot, preset, "train", progress=progress)
     ab = float(tm.schedule.alpha_bar_at(torch.tensor([tm.schedule.T - 1]), torch.float64)[0])
@@ -172,7 +179,7 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
                          "checkpoint_step": tm.step, "alpha_bar_last": ab},
               "families": {fam: {"k": FAMILIES[fam].k, **{kind: per_kind[kind][fam] for kind in START_KINDS}}
                            for fam in FAMILY_NAMES},
-              "learning_curve": learning_curve(robot.name, preset),
+              "learning_curve": learning_curve(robot.name, preset, tm.path.parent / "eval.csv"),
               "cycles": [[0, train_cfg.lr], *[list(r) for r in train_cfg.restarts]] if train_cfg.lr_schedule == "cosine"
               else []}
     if write:

@@ -13,7 +13,7 @@ from ikgeo.diffusion.encoding import Normalizer, phi
 from ikgeo.diffusion.model import Denoiser, ModelConfig, build_denoiser
 from ikgeo.diffusion.schedule import Schedule
 
-__all__ = ["TrainedModel", "load_model", "build_denoiser", "Denoiser", "ModelConfig", "Normalizer", "Schedule",
+__all__ = ["TrainedModel", "load_model", "model_for", "build_denoiser", "Denoiser", "ModelConfig", "Normalizer", "Schedule",
            "phi", "sample", "invert", "decode_from"]
 
 
@@ -55,3 +55,22 @@ def load_model(robot: str, preset="cpu", device: str = "cpu", path: Path | None 
     net.eval().requires_grad_(False)
     return TrainedModel(robot, preset.name, net, Normalizer.from_state(st["normalizer"]),
                         Schedule(**st["diffusion"]), file, st["step"])
+
+
+def model_for(robot, preset="cpu", model: TrainedModel | None = None) -> TrainedModel:
+    """``model`` when one is given (checked against ``robot``), else the committed checkpoint of ``robot`` at
+    ``preset`` (:func:`load_model`). This is how the analyses take a model other than the preset's: any
+    ε-predicting network ``denoiser(x (B,2n), t (B,) int, c (B,15)) -> ε̂ (B,2n)`` with an attribute ``dim`` = 2n,
+    wrapped in a :class:`TrainedModel` with its normaliser and VP schedule."""
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    if model is None:
+        return load_model(robot.name, preset)
+    if not isinstance(model, TrainedModel):
+        raise TypeError(f"model must be an ikgeo.diffusion.TrainedModel or None, got {type(model).__name__}")
+    dim = getattr(model.denoiser, "dim", None)
+    if dim != 2 * robot.n:
+        raise ValueError(f"model's denoiser must have dim = 2n = {2 * robot.n} for {robot.name} (φ(q) = (sin q, "
+                         f"cos q)), got dim = {dim!r}")
+    return model

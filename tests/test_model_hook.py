@@ -1,0 +1,49 @@
+"""The analyses take a model other than the preset's checkpoint (``model=``): any ε-predicting network with
+``dim`` = 2n, wrapped in a TrainedModel. A wrapper around the smoke denoiser reproduces the default results."""
+
+import dataclasses
+import json
+
+import pytest
+import torch
+from conftest import smoke_environment
+
+from ikgeo.analysis.id_study import run_id_study
+from ikgeo.analysis.interp_study import run_interpolation_study
+from ikgeo.diffusion import load_model, model_for
+
+
+class Wrapped(torch.nn.Module):
+    """Another network class with the denoiser's interface: ε̂(x (B,2n), t (B,), c (B,15)) -> (B,2n), and ``dim``."""
+
+    def __init__(self, inner):
+        super().__init__()
+        self.inner, self.dim = inner, inner.dim
+
+    def forward(self, x, t, c):
+        return self.inner(x, t, c)
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    mp = smoke_environment(tmp_path_factory.mktemp("hook"), ["ur5"])
+    yield load_model("ur5", "smoke")
+    mp.undo()
+
+
+def test_studies_accept_another_model(smoke):
+    other = dataclasses.replace(smoke, denoiser=Wrapped(smoke.denoiser))
+    kw = {"t": 10, "K": 30, "baseline_samples": 20, "t_sweep": (5, 10), "K_sweep": (8, 30), "write": False,
+          "progress": False}
+    a, b = run_id_study("ur5", "smoke", **kw), run_id_study("ur5", "smoke", model=other, **kw)
+    assert json.dumps(a["families"]) == json.dumps(b["families"])  # (NaN-safe: NaN != NaN)
+    kw = {"targets": 2, "n_alpha": 3, "t_bar_grid": (20, 40), "sweep_targets": 1, "write": False, "progress": False}
+    a, b = run_interpolation_study("ur5", "smoke", **kw), run_interpolation_study("ur5", "smoke", model=other, **kw)
+    assert json.dumps(a["families"]) == json.dumps(b["families"])
+
+
+def test_a_model_of_the_wrong_shape_is_refused(smoke):
+    with pytest.raises(ValueError, match="dim = 2n = 14 for panda"):
+        model_for("panda", "smoke", smoke)
+    with pytest.raises(TypeError, match="model must be an ikgeo.diffusion.TrainedModel"):
+        model_for("ur5", "smoke", smoke.denoiser)
