@@ -263,37 +263,45 @@ def se3_branch(result: dict, robot_obj):
     return fig
 
 
-def id_vs_interp(id_result: dict, interp_result: dict, families=("plane", "position", "line+orientation", "se3")):
-    """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with the divergence line."""
-    robot = interp_result["params"]["robot"]
-    col = robot_colour(robot)
-    cols = shades(robot, len(interp_result["params"]["percentiles"]))
+def id_vs_interp(id_result, interp_result, families=("plane", "position", "line+orientation", "se3")):
+    """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with the divergence
+    line. ``id_result`` / ``interp_result``: one robot's results, or lists of several robots' (overlaid in their
+    colours, as the paper draws both arms)."""
+    id_results = id_result if isinstance(id_result, list) else [id_result]
+    interp_results = interp_result if isinstance(interp_result, list) else [interp_result]
     fig, axes = plt.subplots(2, len(families), figsize=(9, 4), sharex="col")
+    for id_res, interp_res in zip(id_results, interp_results):
+        robot = interp_res["params"]["robot"]
+        col = robot_colour(robot)
+        cols = shades(robot, len(interp_res["params"]["percentiles"]))
+        for j, fam in enumerate(families):
+            s = id_res["t_sweep"]
+            tv = np.array(s["values"])
+            d = s["families"][fam]
+            analytic = id_res["families"][fam]["analytic_id"]
+            dag = np.array([r["median"] for r in d["score_svd_dagger"]])
+            axes[0, j].plot(tv, [analytic] * len(tv), ls="--", color=col, lw=1)
+            axes[0, j].plot(tv, [r["median"] for r in d["score_svd"]], ls=":", color=col, lw=1.3)
+            axes[0, j].plot(tv, dag, ls="-", color=col, lw=1.8, label=ROBOTS[robot].label)
+            ok_low = np.flatnonzero((tv >= id_res["params"]["t"]) & (np.abs(dag - analytic) >= 0.5))
+            diverge = tv[ok_low[0]] if len(ok_low) else None
+            e = interp_res["families"][fam]
+            med = np.array(e["sweep"]["median"])
+            for i in range(med.shape[1]):
+                axes[1, j].plot(e["sweep"]["t_bar"], med[:, i], color=cols[i], lw=1.1)
+            for ax in axes[:, j]:
+                if diverge is not None:
+                    ax.axvline(diverge, ls=":", color=col if len(id_results) > 1 else "0.3", lw=0.9)
     for j, fam in enumerate(families):
-        s = id_result["t_sweep"]
-        tv = np.array(s["values"])
-        d = s["families"][fam]
-        analytic = id_result["families"][fam]["analytic_id"]
-        dag = np.array([r["median"] for r in d["score_svd_dagger"]])
-        axes[0, j].plot(tv, [analytic] * len(tv), ls="--", color=col, lw=1)
-        axes[0, j].plot(tv, [r["median"] for r in d["score_svd"]], ls=":", color=col, lw=1.3)
-        axes[0, j].plot(tv, dag, ls="-", color=col, lw=1.8)
-        ok_low = np.flatnonzero((tv >= id_result["params"]["t"]) & (np.abs(dag - analytic) >= 0.5))
-        diverge = tv[ok_low[0]] if len(ok_low) else None
-        e = interp_result["families"][fam]
-        med = np.array(e["sweep"]["median"])
-        for i in range(med.shape[1]):
-            axes[1, j].plot(e["sweep"]["t_bar"], med[:, i], color=cols[i], lw=1.1)
         _log_axis(axes[1, j], "y")
-        for ax in axes[:, j]:
-            if diverge is not None:
-                ax.axvline(diverge, ls=":", color="0.3", lw=0.9)
         axes[0, j].set_title(FAMILIES[fam].label, fontsize=8)
         axes[1, j].set_xlabel("t / t̄")
     axes[0, 0].set_ylabel("d̂")
     axes[1, 0].set_ylabel("median path error")
-    fig.suptitle(f"{ROBOTS[robot].label}: where the ID estimate departs from n − k, path errors reach their floor",
-                 fontsize=9)
+    names = " and ".join(ROBOTS[r["params"]["robot"]].label for r in interp_results)
+    if len(interp_results) > 1:
+        axes[0, -1].legend(fontsize=7, frameon=False)
+    fig.suptitle(f"{names}: where the ID estimate departs from n − k, path errors reach their floor", fontsize=9)
     fig.tight_layout()
     return fig
 
