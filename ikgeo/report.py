@@ -7,7 +7,7 @@ import json
 import subprocess
 from pathlib import Path
 
-__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "word_list"]
+__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_table", "word_list"]
 
 _REPO = Path(__file__).resolve().parent.parent
 
@@ -66,3 +66,16 @@ def word_list(items) -> str:
     """"a", "a and b", "a, b and c"."""
     items = [str(i) for i in items]
     return " and ".join(items) if len(items) < 3 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def verdict_table(verdicts: list[dict]) -> str:
+    """A Markdown table of one arm's verdicts (:mod:`ikgeo.analysis.scorecard`): claim, holds / misses with the
+    count and measured value, and the conditions that miss, named."""
+    rows = []
+    for v in verdicts:
+        count = ", ".join(x for x in (f"{v['passed']} of {v['total']}" if v["total"] is not None else "",
+                                      v["measured"]) if x)
+        mark = "not run" if v["holds"] is None else ("holds" if v["holds"] else "**misses**")
+        rows.append([v["claim"], mark + (f" ({count})" if count else ""),
+                     "; ".join(v["misses"]) + (f" Caveat: {v['caveat']}." if v["caveat"] else "") or "–"])
+    return markdown_table(["claim (the test applied)", "here", "conditions that miss"], rows)
