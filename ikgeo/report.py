@@ -7,7 +7,8 @@ import json
 import subprocess
 from pathlib import Path
 
-__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_table", "word_list"]
+__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_mark", "verdict_table",
+           "word_list"]
 
 _REPO = Path(__file__).resolve().parent.parent
 
@@ -68,14 +69,19 @@ def word_list(items) -> str:
     return " and ".join(items) if len(items) < 3 else ", ".join(items[:-1]) + " and " + items[-1]
 
 
+def verdict_mark(v: dict, holds: str = "holds", misses: str = "**misses**") -> str:
+    """One verdict of :mod:`ikgeo.analysis.scorecard` as "holds (7 of 7, t = 15)" / "**misses** (5 of 7, …)" /
+    "not run"."""
+    if v["holds"] is None:
+        return "not run"
+    count = ", ".join(x for x in (f"{v['passed']} of {v['total']}" if v["total"] is not None else "", v["measured"])
+                      if x)
+    return (holds if v["holds"] else misses) + (f" ({count})" if count else "")
+
+
 def verdict_table(verdicts: list[dict]) -> str:
-    """A Markdown table of one arm's verdicts (:mod:`ikgeo.analysis.scorecard`): claim, holds / misses with the
-    count and measured value, and the conditions that miss, named."""
-    rows = []
-    for v in verdicts:
-        count = ", ".join(x for x in (f"{v['passed']} of {v['total']}" if v["total"] is not None else "",
-                                      v["measured"]) if x)
-        mark = "not run" if v["holds"] is None else ("holds" if v["holds"] else "**misses**")
-        rows.append([v["claim"], mark + (f" ({count})" if count else ""),
-                     "; ".join(v["misses"]) + (f" Caveat: {v['caveat']}." if v["caveat"] else "") or "–"])
+    """A Markdown table of one arm's verdicts (:mod:`ikgeo.analysis.scorecard`): claim, :func:`verdict_mark`, and
+    the conditions that miss, named."""
+    rows = [[v["claim"], verdict_mark(v),
+             "; ".join(v["misses"]) + (f" Caveat: {v['caveat']}." if v["caveat"] else "") or "–"] for v in verdicts]
     return markdown_table(["claim (the test applied)", "here", "conditions that miss"], rows)
