@@ -9,6 +9,13 @@ from ikgeo import book
 from conftest import smoke_environment
 
 
+# small papermill parameters per section, so each smoke page runs in seconds
+SMOKE_PARAMETERS = {"dataset": {"rank_samples": 3, "flange_samples": 500},
+                    "diffusion": {"train_targets": 2, "samples_per_target": 2},
+                    "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
+                    "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1}}
+
+
 @pytest.fixture(scope="module")
 def smoke_env(tmp_path_factory):
     root = tmp_path_factory.mktemp("nb")
@@ -19,9 +26,7 @@ def smoke_env(tmp_path_factory):
 
 @pytest.mark.parametrize("section", list(book.SECTIONS))
 def test_notebook_executes_at_smoke(smoke_env, section):
-    params = {"dataset": {"rank_samples": 3, "flange_samples": 500},
-              "diffusion": {"train_targets": 2, "samples_per_target": 2}, "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
-              "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1}}[section]
+    params = SMOKE_PARAMETERS[section]
     paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
     nb = nbformat.read(paths[0], as_version=4)
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
@@ -68,7 +73,13 @@ def test_notebook_executes_at_smoke(smoke_env, section):
 
 
 def test_summary_page_reads_the_sections_results(smoke_env):
-    """Runs after the per-section pages above (same module environment), from their smoke results files."""
+    """From the smoke results files of the pages above (same module environment; run here when this test runs
+    alone)."""
+    needs = {"intrinsic_dimension": "intrinsic_dim.json", "interpolation": "interpolation.json"}
+    for section, name in needs.items():
+        if not (smoke_env / "results" / "smoke" / "ur5" / name).exists():
+            book.execute([section], ["ur5"], "smoke", parameters=SMOKE_PARAMETERS[section],
+                         out_dir=smoke_env / "book", progress=False)
     paths = book.execute(["summary"], ["ur5"], "smoke", out_dir=smoke_env / "book", progress=False)
     assert paths == [smoke_env / "book" / "summary.ipynb"]
     nb = nbformat.read(paths[0], as_version=4)
