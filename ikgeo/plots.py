@@ -8,6 +8,7 @@ import matplotlib.ticker
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
@@ -17,8 +18,6 @@ __all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "score_anatomy"
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9, "axes.spines.top": False,
                      "axes.spines.right": False, "svg.hashsalt": "ikgeo"})
 
-ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD", "mle_nn10": "MLE (NN=10)",
-                    "pca90": "PCA (90 %)", "mle_nn2": "MLE (NN=2)", "pca99": "PCA (99 %)", "twonn": "TwoNN"}
 
 
 def robot_colour(robot: str) -> str:

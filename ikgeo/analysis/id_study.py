@@ -32,7 +32,12 @@ from ikgeo.analysis.intrinsic_dim import score_svd
 from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 
-__all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG"]
+__all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
+           "ESTIMATOR_LABELS"]
+
+# the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
+ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD", "mle_nn10": "MLE (NN=10)",
+                    "pca90": "PCA (90 %)", "mle_nn2": "MLE (NN=2)", "pca99": "PCA (99 %)", "twonn": "TwoNN"}
 
 T_SWEEP = (1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99)
 K_SWEEP = (2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100)

@@ -24,13 +24,13 @@ from __future__ import annotations
 
 import json
 
+from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES
 
 __all__ = ["CLOSE", "FACTOR", "error_ratios", "scorecard"]
 
 _UNIT = {"pos_mm": " mm", "orn_deg": "°"}
 _NAME = {"pos_mm": "position", "orn_deg": "orientation"}
-_ESTIMATOR = {"mle_nn10": "MLE (NN=10)", "pca90": "PCA (90 %)", "pca99": "PCA (99 %)"}
 CLOSE = 0.5    # an ID estimate (a median over targets) counts as exact within this of n − k
 FACTOR = 2.0   # an error "within 2× of the paper": this run ≤ FACTOR × the paper's value
 
@@ -82,7 +82,7 @@ def id_verdicts(res: dict, robot: str) -> list[dict]:
     for key, f, sign in checks:
         v, a = fams[f][key], fams[f]["analytic_id"]
         if v is None or sign * (v - a) < CLOSE:
-            miss.append(f"{_ESTIMATOR[key]} on {_label(f)}: " + ("no valid samples" if v is None else f"{v:g} vs {a}"))
+            miss.append(f"{ESTIMATOR_LABELS[key]} on {_label(f)}: " + ("no valid samples" if v is None else f"{v:g} vs {a}"))
     out.append(_verdict("intrinsic_dim", robot, "the neighbourhood baselines drift: MLE and PCA (90 %) "
                         "underestimate the highest dimension, PCA (99 %) overestimates the lowest",
                         len(checks) - len(miss), len(checks), miss))
