@@ -9,9 +9,11 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 
 
-def results_dir(preset: str, robot: str) -> Path:
-    """``$IKGEO_RESULTS`` or ``results/`` in the repo, then ``<preset>/<robot>``."""
-    return Path(os.environ.get("IKGEO_RESULTS", REPO / "results")) / preset / robot
+def results_dir(preset: str, robot: str | None = None) -> Path:
+    """``$IKGEO_RESULTS`` or ``results/`` in the repo, then ``<preset>/<robot>`` (``<preset>`` for files that cover
+    every arm, robot None)."""
+    root = Path(os.environ.get("IKGEO_RESULTS", REPO / "results")) / preset
+    return root if robot is None else root / robot
 
 
 def write_json(path: Path, payload, indent: int = 1) -> Path:
@@ -27,3 +29,9 @@ def write_json(path: Path, payload, indent: int = 1) -> Path:
 def write_results(preset: str, robot: str, section: str, payload: dict) -> Path:
     """Write ``results/<preset>/<robot>/<section>.json`` atomically."""
     return write_json(results_dir(preset, robot) / f"{section}.json", payload)
+
+
+def read_results(preset: str, robot: str, section: str) -> dict | None:
+    """``results/<preset>/<robot>/<section>.json`` as written by :func:`write_results`, or None if it is missing."""
+    path = results_dir(preset, robot) / f"{section}.json"
+    return json.loads(path.read_text()) if path.exists() else None

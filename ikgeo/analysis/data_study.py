@@ -74,14 +74,16 @@ def summarize(robot, preset, datasets: dict, seed: int, rank_samples: int = 20) 
     r_min, r_max, z_min, z_max = robot.spec.workspace
     report = {"robot": robot.name, "preset": preset.name, "seed": seed, "n": robot.n,
               "workspace": {"r_min": r_min, "r_max": r_max, "z_min": z_min, "z_max": z_max}, "families": {}}
+    per_target_all = {split: np.bincount(ds.target, minlength=len(ds.target_family)) for split, ds in datasets.items()}
+    counts = {split: ds.counts() for split, ds in datasets.items()}
     for fi, name in enumerate(FAMILY_NAMES):
         sampling = preset.data.sampling(name)
         entry = {"k": FAMILIES[name].k, "analytic_id": FAMILIES[name].intrinsic_dimension(robot.n),
                  "cap": sampling.cap, "queries": queries_per_round(name, preset.data)}
         for split, ds in datasets.items():
-            per_target = np.bincount(ds.target, minlength=len(ds.target_family))[ds.target_family == fi]
+            per_target = per_target_all[split][ds.target_family == fi]
             worst = worst_errors(robot, ds, name)
-            entry[split] = {"targets": int((ds.target_family == fi).sum()), "configurations": ds.counts()[name],
+            entry[split] = {"targets": int((ds.target_family == fi).sum()), "configurations": counts[split][name],
                             "per_target": {"min": int(per_target.min()), "median": float(np.median(per_target)),
                                            "max": int(per_target.max())},
                             "max_pos_mm": worst[0], "max_orn_deg": worst[1]}

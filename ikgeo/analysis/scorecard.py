@@ -22,12 +22,10 @@ within 2× of the paper, and the size-ablation findings of :func:`ikgeo.analysis
 
 from __future__ import annotations
 
-import json
-
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES
 
-__all__ = ["CLOSE", "FACTOR", "error_ratios", "scorecard"]
+__all__ = ["CLOSE", "FACTOR", "PAGES", "error_ratios", "scorecard"]
 
 _UNIT = {"pos_mm": " mm", "orn_deg": "°"}
 _NAME = {"pos_mm": "position", "orn_deg": "orientation"}
@@ -164,23 +162,34 @@ VERDICTS = {"intrinsic_dim": id_verdicts, "interpolation": interp_verdicts, "sam
             "size_ablation": ablation_verdicts}
 
 
-def scorecard(preset: str = "cpu", robots=None) -> list[dict]:
-    """Every verdict for ``robots`` (default: the paper's two) at ``preset``; a missing results file gives one
-    verdict with ``holds`` None for its section."""
-    from ikgeo.paths import results_dir
+# results file -> the book page (``book/results/<page>_<robot>``) that shows its evidence
+PAGES = {"intrinsic_dim": "intrinsic_dimension", "interpolation": "interpolation", "samples": "diffusion",
+         "size_ablation": "size_ablation"}
+
+
+def scorecard(preset: str = "cpu", robots=None, write: bool = False) -> list[dict]:
+    """Every verdict for ``robots`` (a list of names; default: the paper's two) at ``preset``; a missing results
+    file gives one verdict with ``holds`` None for its section. ``write``: also save them, with the preset and
+    robots, to ``results/<preset>/summary.json``."""
+    from ikgeo.paths import read_results, results_dir, write_json
     from ikgeo.presets import get_preset
     from ikgeo.robots import PAPER_ROBOTS, load_robot
 
     get_preset(preset)
+    if isinstance(robots, str) or (robots is not None and not len(robots)):
+        raise ValueError(f"robots must be a non-empty list of robot names, got {robots!r}")
     robots = list(PAPER_ROBOTS if robots is None else robots)
     out = []
     for robot in robots:
         load_robot(robot)
         for section, make in VERDICTS.items():
-            path = results_dir(preset, robot) / f"{section}.json"
-            if not path.exists():
-                missing = _verdict(section, robot, f"(no {path.name}: run this section first)", None, None, [])
+            res = read_results(preset, robot, section)
+            if res is None:
+                missing = _verdict(section, robot, f"(no {section}.json: run this section first)", None, None, [])
                 out.append({**missing, "holds": None})
                 continue
-            out.extend(make(json.loads(path.read_text()), robot))
+            out.extend(make(res, robot))
+    if write:
+        write_json(results_dir(preset) / "summary.json", {"preset": preset, "robots": robots, "verdicts": out},
+                   indent=2)
     return out
