@@ -16,12 +16,12 @@ from ikgeo.diffusion import load_model, model_for
 class Wrapped(torch.nn.Module):
     """Another network class with the denoiser's interface: ε̂(x (B,2n), t (B,), c (B,15)) -> (B,2n), and ``dim``."""
 
-    def __init__(self, inner):
+    def __init__(self, inner, scale: float = 1.0):
         super().__init__()
-        self.inner, self.dim = inner, inner.dim
+        self.inner, self.dim, self.scale = inner, inner.dim, scale
 
     def forward(self, x, t, c):
-        return self.inner(x, t, c)
+        return self.scale * self.inner(x, t, c)
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +37,10 @@ def test_studies_accept_another_model(smoke):
           "progress": False}
     a, b = run_id_study("ur5", "smoke", **kw), run_id_study("ur5", "smoke", model=other, **kw)
     assert json.dumps(a["families"]) == json.dumps(b["families"])  # (NaN-safe: NaN != NaN)
+    # … and the model passed is the one analysed: a different network gives different scores
+    scaled = dataclasses.replace(smoke, denoiser=Wrapped(smoke.denoiser, scale=0.5))
+    c = run_id_study("ur5", "smoke", model=scaled, **kw)
+    assert c["families"]["plane"]["spectrum_mean"] != a["families"]["plane"]["spectrum_mean"]
     kw = {"targets": 2, "n_alpha": 3, "t_bar_grid": (20, 40), "sweep_targets": 1, "write": False, "progress": False}
     a, b = run_interpolation_study("ur5", "smoke", **kw), run_interpolation_study("ur5", "smoke", model=other, **kw)
     assert json.dumps(a["families"]) == json.dumps(b["families"])
