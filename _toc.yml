@@ -31,6 +31,8 @@ parts:
           - file: book/results/dataset_panda
           - file: book/results/diffusion_ur5
           - file: book/results/diffusion_panda
+          - file: book/results/training_history_ur5
+          - file: book/results/training_history_panda
       - file: book/appendix/id_estimation
       - file: book/appendix/latent_interpolation
       - file: book/appendix/training_size

@@ -22,13 +22,16 @@ REPO = Path(__file__).resolve().parent.parent
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
 SECTIONS: dict[str, tuple[str, ...]] = {"dataset": ("ur5", "panda"), "diffusion": ("ur5", "panda"),
                                         "intrinsic_dimension": ("ur5", "panda"),
-                                        "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda")}
+                                        "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda"),
+                                        "training_history": ("ur5", "panda")}
 # sections executed once per call, after the others (they read the others' results), into
 # book/results/<section>.ipynb with the parameter ``robots`` (the arms of the call) instead of ``robot``
 ONCE: dict[str, tuple[str, ...]] = {"summary": ("ur5", "panda")}
 # sections `run` executes by default (the size_ablation notebook reads the committed
-# results/<preset>/<robot>/size_ablation.json; it runs the sweep, about an hour at cpu, only when that file is missing)
-IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation", "summary")
+# results/<preset>/<robot>/size_ablation.json; it runs the sweep, about an hour at cpu, only when that file is missing;
+# training_history likewise reads its committed file unless the checkpoint changed)
+IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation", "training_history",
+           "summary")
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,

@@ -1,4 +1,4 @@
-"""Command line: ``python -m ikgeo {families,data,train,samples,ablation,run,book} ...`` (see ``--help`` of each)."""
+"""Command line: ``python -m ikgeo {families,data,train,samples,history,ablation,run,book} ...`` (see ``--help`` of each)."""
 
 from __future__ import annotations
 
@@ -96,33 +96,41 @@ def _samples(args) -> int:
 
     from ikgeo.constraints import FAMILY_NAMES
     from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import sample_errors
+    from ikgeo.diffusion.evaluate import samples_report
     from ikgeo.presets import get_preset
-    from ikgeo.reference import paper_values
     from ikgeo.robots import load_robot
 
     robots = _robots(args.robot)
     preset = get_preset(args.preset)
     for name in robots:
         tm = load_model(name, preset)
-        res = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, load_robot(name), preset,
-                            samples_per_target=args.samples, progress=not args.quiet, seed=args.seed)
-        ref = paper_values("size_sweep_compare", name)
-        report = {"robot": name, "preset": preset.name, "checkpoint_step": tm.step,
-                  "samples_per_target": args.samples, "families": {}}
+        report = samples_report(tm, load_robot(name), preset, samples_per_target=args.samples, seed=args.seed,
+                                progress=not args.quiet)
         print(f"\n{name} @ {preset.name} (step {tm.step}): median constraint error of DDIM samples on held-out targets")
         print(f"{'family':<20} {'pos mm':>8} {'paper':>7} {'orn deg':>8} {'paper':>7}")
         fmt = lambda v: f"{v:.1f}" if v is not None else "–"  # noqa: E731
         for fam in FAMILY_NAMES:
-            r, p = res[fam], ref[fam]["joint"]
-            report["families"][fam] = {"pos_mm": r["pos_mm"], "orn_deg": r["orn_deg"], "samples": r["samples"],
-                                       "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"], "rows": r["rows"]}
+            r = report["families"][fam]
             rows = ", ".join(f"{k} {v:.2f}" for k, v in r["rows"].items())
-            print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(p['pos_mm']):>7} {fmt(r['orn_deg']):>8} {fmt(p['orn_deg']):>7}"
-                  f"   per row: {rows}")
+            print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(r['paper_pos_mm']):>7} {fmt(r['orn_deg']):>8} "
+                  f"{fmt(r['paper_orn_deg']):>7}   per row: {rows}")
         out = results_dir(preset.name, name) / "samples.json"
         write_json(out, report, indent=2)
         print(f"written {out}")
+    return 0
+
+
+def _history(args) -> int:
+    """Measure every committed checkpoint of the preset's run and write training_history.json per robot."""
+    from ikgeo.analysis.training_history import run_history_study
+
+    for name in _robots(args.robot):
+        res = run_history_study(name, args.preset, seed=args.seed, reuse_results=not args.recompute,
+                                progress=not args.quiet)
+        held = [sum(bool(v["holds"]) for v in vs) for vs in res["verdicts"]]
+        print(f"{name}: claims holding at steps " + ", ".join(f"{s:,}" for s in res["params"]["steps"]) + ": "
+              + " → ".join(f"{h}/{len(vs)}" for h, vs in zip(held, res["verdicts"])))
+        print(f"written {results_dir(args.preset, name) / 'training_history.json'}")
     return 0
 
 
@@ -245,6 +253,20 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
     sm.add_argument("--quiet", action="store_true", help="no progress bars")
     sm.set_defaults(func=_samples)
+    hi = sub.add_parser(
+        "history", help="measure every committed checkpoint of a run (what more training buys)",
+        description="Read each checkpoint of models/<robot>-<preset>/ from the git history (the same run: robot, "
+                    "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
+                    "the final one: samples.json, the ID study and the interpolation study, then the summary "
+                    "page's tests. Writes results/<preset>/<robot>/training_history.json. About 10 minutes per "
+                    "checkpoint and robot at cpu on one core. Needs a git clone with history.")
+    hi.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
+    hi.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which run (default: cpu)")
+    hi.add_argument("--seed", type=int, default=0, help="seed of the three studies (default 0)")
+    hi.add_argument("--recompute", action="store_true",
+                    help="also recompute the final checkpoint instead of reading the results pages' files")
+    hi.add_argument("--quiet", action="store_true", help="no progress bar")
+    hi.set_defaults(func=_history)
     ab = sub.add_parser(
         "ablation", help="training-set-size ablation: per-family models against N (cached, resumable)",
         description="Train one per-family model for every (robot, family, N) cell of the preset's N grid on N "

@@ -13,7 +13,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
 __all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "score_anatomy", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
-           "se3_branch", "id_vs_interp", "size_sweep", "learning_curves", "sample_starts", "dataset_overview", "paper_ratios"]
+           "se3_branch", "id_vs_interp", "size_sweep", "learning_curves", "sample_starts", "dataset_overview", "paper_ratios", "training_history"]
 
 plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9, "axes.spines.top": False,
                      "axes.spines.right": False, "svg.hashsalt": "ikgeo"})
@@ -489,5 +489,70 @@ def paper_ratios(rows: list[dict], factor: float = 2.0):
     axes[0][0].set_yticks(list(y.values()), [f"{FAMILIES[f].label}, {'position' if m == 'pos_mm' else 'orientation'}"
                                              for f, m in y], fontsize=7)
     axes[0][0].legend(fontsize=7, frameon=False, loc="upper right")
+    fig.tight_layout()
+    return fig
+
+
+def training_history(result: dict, paper_interp: dict, factor: float = 2.0):
+    """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
+    linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
+    shaded; the errors still above it at the last step drawn solid with their fitted line dashed up to the step
+    where it reaches ``factor``), and the share of targets whose Score-SVD† median equals n − k.
+    ``paper_interp``: the paper's Table tab:interp-full for this robot (``paper_values("interpolation_errors", robot)``)."""
+    robot = result["params"]["robot"]
+    steps = np.array(result["params"]["steps"], dtype=float)
+    ks = sorted({FAMILIES[f].k for f in FAMILY_NAMES})
+    cols = dict(zip(ks, shades(robot, len(ks))))
+    markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
+    missing = {(r["section"], r["family"], r["metric"]): r for r in result["extrapolation"]}
+    goal = [r["steps_to_goal"] for r in missing.values() if r["steps_to_goal"]]
+    x_hi = min(max([steps[-1] * 1.3, *goal]), steps[-1] * 30)
+    fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
+    for ax, section in zip(axes[:2], ("samples", "interpolation")):
+        ax.axhspan(1e-3, factor, color="0.93", zorder=0)
+        ax.axhline(factor, color="0.4", lw=0.9, ls="--")
+        top = factor * 1.5
+        for fam in FAMILY_NAMES:
+            for metric in ("pos_mm", "orn_deg"):
+                ours = result[section][fam][metric]
+                ref = (result[section][fam][f"paper_{metric}"] if section == "samples"
+                       else ((paper_interp.get(fam) or {}).get("lin", {}).get(metric) or [None])[0])
+                if not ref or all(v is None for v in ours):
+                    continue
+                r = np.array([np.nan if v is None else v / ref for v in ours])
+                top = max(top, np.nanmax(r) * 1.3)
+                miss = missing.get((section, fam, metric))
+                colour = cols[FAMILIES[fam].k]
+                ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
+                        color=colour, alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.",
+                        label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+                if miss and miss["slope"] is not None and miss["slope"] < 0:
+                    end = min(miss["steps_to_goal"], x_hi)
+                    xs = np.geomspace(steps[-1], end, 20)
+                    fit = r[-1] * (xs / steps[-1]) ** miss["slope"]
+                    ax.plot(xs / 1e3, fit, color=colour, lw=0.9, ls=(0, (2, 2)))
+        _log_axis(ax, "x")
+        _log_axis(ax, "y")
+        ax.set_xlim(steps[0] / 1e3 / 1.2, x_hi / 1e3)
+        ax.set_ylim(min(0.1, ax.get_ylim()[0]), top)
+        ax.set_xlabel("training step [×1000]")
+        ax.set_ylabel("this run ÷ paper (median error)")
+        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9)
+    ax = axes[2]
+    for fam in FAMILY_NAMES:
+        e = result["intrinsic_dim"][fam]
+        share = np.array(e["exact_targets"], dtype=float) / e["targets"]
+        ax.plot(steps / 1e3, share, marker=markers[fam], ms=3, lw=1.1, color=cols[FAMILIES[fam].k],
+                ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+    ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
+    ax.set_ylim(-0.03, 1.03)
+    _log_axis(ax, "x")
+    ax.set_xlim(steps[0] / 1e3 / 1.2, steps[-1] / 1e3 * 1.2)
+    ax.set_xlabel("training step [×1000]")
+    ax.set_ylabel("targets with Score-SVD† = n − k")
+    ax.set_title(f"intrinsic dimension (t = {result['params']['t']})", fontsize=9)
+    _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
+    fig.suptitle(f"{ROBOTS[robot].label}: the committed checkpoints of the run, measured as the final one",
+                 fontsize=9)
     fig.tight_layout()
     return fig

@@ -1,6 +1,6 @@
 """nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
-their own outputs (tables, numbers, text). CI checks the data, trained-model, intrinsic-dimension
-and size-ablation pages of each robot and the summary; ``make check-book`` checks every page."""
+their own outputs (tables, numbers, text). CI checks the data, trained-model, intrinsic-dimension,
+size-ablation and training-history pages of each robot and the summary; ``make check-book`` checks every page."""
 
 import os
 import shutil
@@ -14,12 +14,13 @@ from ikgeo.paths import REPO
 
 BOOK = REPO / "book" / "results"
 CI_PAGES = ["dataset_ur5.ipynb", "dataset_panda.ipynb", "diffusion_ur5.ipynb", "diffusion_panda.ipynb", "intrinsic_dimension_ur5.ipynb",
-            "intrinsic_dimension_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb"]
+            "intrinsic_dimension_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
+            "training_history_ur5.ipynb", "training_history_panda.ipynb"]
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
-# results a page reads rather than recomputes (the size ablation's sweep takes about an hour;
-# its page also sums the other robot's cell times)
-READS = {"size_ablation": ["size_ablation.json"]}
+# results a page reads rather than recomputes (the size ablation's sweep takes about an hour, and its page
+# also sums the other robot's cell times; the training history measures every checkpoint, ≈ 45 min per arm)
+READS = {"size_ablation": ["size_ablation.json"], "training_history": ["training_history.json"]}
 
 
 def _nbval(nb, results):

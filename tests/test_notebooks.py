@@ -13,7 +13,10 @@ from conftest import smoke_environment
 SMOKE_PARAMETERS = {"dataset": {"rank_samples": 3, "flange_samples": 500},
                     "diffusion": {"train_targets": 2, "samples_per_target": 2},
                     "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
-                    "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1}}
+                    "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1},
+                    "training_history": {"study_parameters": {
+                        "intrinsic_dim": {"baseline_samples": 20, "t_sweep": [5, 15], "K_sweep": [10, 30]},
+                        "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": [5, 10]}}}}
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +48,8 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         anatomy = res["families"]["plane"]["score_anatomy"]
         assert len(anatomy["constraint_rows"]) == 1 and len(anatomy["tangent"]) == 5  # UR5 plane: k = 1, n − k = 5
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == {"dataset": 1, "diffusion": 2, "intrinsic_dimension": 5, "interpolation": 5, "size_ablation": 1}[section]
+    assert pngs == {"dataset": 1, "diffusion": 2, "intrinsic_dimension": 5, "interpolation": 5, "size_ablation": 1,
+                    "training_history": 1}[section]
     if section == "diffusion":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").read_text())
         assert res["params"]["samples_per_target"] == 2 and res["params"]["train_targets"] == 2
@@ -65,6 +69,10 @@ def test_notebook_executes_at_smoke(smoke_env, section):
     if section == "size_ablation":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "size_ablation.json").read_text())
         assert set(res["families"]["se3"]) >= {"sizes", "pos_mm", "orn_deg", "joint", "k", "analytic_id"}
+    if section == "training_history":
+        res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "training_history.json").read_text())
+        assert res["params"]["steps"] == [40] and res["params"]["commits"] == [None]  # no git: the current one
+        assert res["params"]["study_parameters"]["interpolation"]["t_bar_grid"] == [5, 10]
     if section == "interpolation":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "interpolation.json").read_text())
         assert res["params"]["n_alpha"] == 3 and res["params"]["targets"] == 2

@@ -8,7 +8,7 @@ import torch
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.diffusion.ddim import decode_from
 
-__all__ = ["sample_errors", "sample_targets", "start_noise", "target_errors", "target_row_errors"]
+__all__ = ["sample_errors", "sample_targets", "samples_report", "start_noise", "target_errors", "target_row_errors"]
 
 
 def start_noise(count: int, dim: int, seed: int, chunk: int = 4096) -> torch.Tensor:
@@ -71,3 +71,22 @@ def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_tar
                     "samples": int(len(pos)),
                     "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows)))}
     return out
+
+
+def samples_report(tm, robot, preset, samples_per_target: int = 10, seed: int = 0, progress: bool = False) -> dict:
+    """The contents of ``results/<preset>/<robot>/samples.json`` for the trained model ``tm``: robot, preset,
+    checkpoint_step, samples_per_target and per family ``pos_mm``, ``orn_deg`` (medians, mm / deg, None where
+    the family leaves it free), ``samples``, ``rows`` (:func:`sample_errors`) and the paper's jointly-trained
+    values ``paper_pos_mm``, ``paper_orn_deg`` (Table tab:size-sweep-compare)."""
+    from ikgeo.reference import paper_values
+
+    res = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, robot, preset, samples_per_target=samples_per_target,
+                        progress=progress, seed=seed)
+    ref = paper_values("size_sweep_compare", robot.name)
+    report = {"robot": robot.name, "preset": preset.name, "checkpoint_step": tm.step,
+              "samples_per_target": samples_per_target, "families": {}}
+    for fam in FAMILY_NAMES:
+        r, p = res[fam], ref[fam]["joint"]
+        report["families"][fam] = {"pos_mm": r["pos_mm"], "orn_deg": r["orn_deg"], "samples": r["samples"],
+                                   "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"], "rows": r["rows"]}
+    return report

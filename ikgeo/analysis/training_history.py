@@ -1,0 +1,280 @@
+"""What more training buys: every committed checkpoint of a run, measured the way the sections measure the final
+one; written to ``results/<preset>/<robot>/training_history.json``.
+
+The ``cpu`` runs were trained in cosine cycles, and the checkpoint reached at the end of each cycle was committed
+under ``models/<robot>-<preset>/`` before the next cycle began, so the git history of that folder holds the run's
+learning trajectory. :func:`committed_checkpoints` reads the ``ema.pt`` of every commit whose ``meta.json`` names
+the same run (robot, preset, data key, model size) as the current one, checks its sha256 against that
+``meta.json``, and caches it under ``$IKGEO_CACHE/history``. :func:`run_history_study` then runs, on each of
+them, the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation
+study (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Each
+checkpoint's three results are cached beside it, keyed by its sha256, the parameters and the studies' source
+(about 15 minutes per checkpoint and arm at ``cpu`` on one core; a rerun reads them back).
+
+Keys:
+
+* ``params``: robot, preset, seed, ``t`` and ``K`` of the ID study, ``study_parameters`` (those not at
+  their defaults), ``steps`` (training steps of the checkpoints, ascending), ``commits`` (the
+  commit each was read from; null for the checkpoint of the working tree), ``sha256``, ``wall_seconds`` (the
+  run's training time up to each checkpoint, from its ``meta.json``);
+* ``samples.<family>.<pos_mm|orn_deg>``: the median sample error at each step (null where the family leaves
+  it free), beside ``paper_<metric>``;
+* ``intrinsic_dim.<family>``: ``analytic_id``, and per step ``score_svd``, ``score_svd_dagger`` (medians over
+  targets), ``exact_fraction`` (share of the individual samples whose Score-SVD† equals n − k),
+  ``exact_targets`` (targets whose median Score-SVD† equals it) and ``targets``;
+* ``interpolation.<family>``: per step ``t_bar``, ``pos_mm`` and ``orn_deg`` (medians of the linear paths,
+  null where free), ``tau_med`` and ``rho_med``;
+* ``verdicts``: per step, the scorecard's verdicts (:mod:`ikgeo.analysis.scorecard`) on that step's three
+  results;
+* ``extrapolation``: one row per error (section, family, metric) above ``FACTOR`` × the paper at the last
+  step: its ratio at each step, the slope b of log(ratio) against log(step) fitted over all steps, and
+  ``steps_to_goal``, the step at which that line reaches ``FACTOR`` (null when b ≥ 0). A straight line on a
+  log-log plot through a handful of cycle ends is a rough guide, not a prediction.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import subprocess
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ikgeo.analysis.scorecard import (
+    FACTOR,
+    error_ratios,
+    id_verdicts,
+    interp_verdicts,
+    sample_verdicts,
+)
+from ikgeo.constraints import FAMILY_NAMES
+
+__all__ = ["Checkpoint", "committed_checkpoints", "extrapolate", "run_history_study"]
+
+_SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """One EMA checkpoint of a run: its training ``step``, the ``commit`` it was read from (None: the working
+    tree's), the cached ``path`` of its ``ema.pt``, its ``sha256`` and the run's ``wall_seconds`` up to it."""
+
+    step: int
+    commit: str | None
+    path: Path
+    sha256: str
+    wall_seconds: float | None
+
+
+def _git(repo: Path, *args: str, binary: bool = False):
+    out = subprocess.run(["git", "-C", str(repo), *args], capture_output=True, check=True)
+    return out.stdout if binary else out.stdout.decode()
+
+
+def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
+    """Every checkpoint of the current ``models/<robot>-<preset>/`` run in that folder's git history, plus the
+    working tree's, one per step (ascending). Raises FileNotFoundError without a current checkpoint; outside a
+    git repository (a copy without history) warns and returns the current checkpoint alone."""
+    from ikgeo.data import cache_dir
+    from ikgeo.diffusion.train import model_dir
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot).name if isinstance(robot, str) else robot.name
+    preset = get_preset(preset)
+    folder = model_dir(robot, preset.name)
+    meta_file = folder / "meta.json"
+    if not meta_file.exists():
+        raise FileNotFoundError(f"no checkpoint at {folder}; train it with: "
+                                f"python -m ikgeo train --robot {robot} --preset {preset.name}")
+    current = json.loads(meta_file.read_text())
+    found = {int(current["steps"]): Checkpoint(int(current["steps"]), None, folder / "ema.pt",
+                                               current["ema_sha256"], current.get("wall_seconds"))}
+    try:
+        top = Path(_git(folder, "rev-parse", "--show-toplevel").strip())
+        rel = folder.resolve().relative_to(top.resolve()).as_posix()
+        commits = _git(top, "log", "--format=%H", "--", f"{rel}/meta.json").split()
+    except (subprocess.CalledProcessError, FileNotFoundError, ValueError):
+        warnings.warn(f"{folder} is not in a git clone, so only its current checkpoint is available (the earlier "
+                      "ones live in the project's git history; in a shallow clone run `git fetch --unshallow`)",
+                      stacklevel=2)
+        return list(found.values())
+    cache = cache_dir() / "history" / f"{robot}-{preset.name}"
+    for commit in commits:
+        try:
+            meta = json.loads(_git(top, "show", f"{commit}:{rel}/meta.json"))
+        except subprocess.CalledProcessError:  # the commit deleted the folder
+            continue
+        step = int(meta["steps"])
+        if step in found or any(meta.get(k) != current.get(k) for k in _SAME_RUN):
+            continue
+        path = cache / f"{step:07d}-{meta['ema_sha256'][:12]}.pt"
+        if not path.exists():
+            blob = _git(top, "show", f"{commit}:{rel}/ema.pt", binary=True)
+            if hashlib.sha256(blob).hexdigest() != meta["ema_sha256"]:
+                raise RuntimeError(f"ema.pt of commit {commit[:10]} does not match the sha256 in its meta.json")
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name("." + path.name + ".tmp")
+            tmp.write_bytes(blob)
+            os.replace(tmp, path)
+        found[step] = Checkpoint(step, commit, path, meta["ema_sha256"], meta.get("wall_seconds"))
+    return [found[s] for s in sorted(found)]
+
+
+def extrapolate(steps, ratios, factor: float = FACTOR) -> dict:
+    """Fit log(ratio) = a + b·log(step) by least squares; ``{"slope": b, "steps_to_goal": s}`` with s the step
+    where the line reaches ``factor`` (None when b ≥ 0 or fewer than two finite points)."""
+    s, r = np.asarray(steps, dtype=float), np.asarray(ratios, dtype=float)
+    ok = np.isfinite(r) & (r > 0) & (s > 0)
+    if ok.sum() < 2:
+        return {"slope": None, "steps_to_goal": None}
+    b, a = np.polyfit(np.log(s[ok]), np.log(r[ok]), 1)
+    goal = float(np.exp((np.log(factor) - a) / b)) if b < 0 else None
+    return {"slope": float(b), "steps_to_goal": goal}
+
+
+def _defaults(fn) -> dict:
+    import inspect
+
+    return {k: v.default for k, v in inspect.signature(fn).parameters.items() if v.default is not inspect.Parameter.empty}
+
+
+def _reuse(preset, robot: str, step: int, seed: int):
+    """The three results files of the sections, when all three were computed at checkpoint ``step`` with the
+    studies' default parameters and ``seed`` (else None: a page rerun with, say, t = 25 is not this study's)."""
+    from ikgeo.analysis.id_study import run_id_study
+    from ikgeo.analysis.interp_study import run_interpolation_study
+    from ikgeo.diffusion.evaluate import samples_report
+    from ikgeo.paths import read_results
+
+    out = {name: read_results(preset.name, robot, name) for name in ("samples", "intrinsic_dim", "interpolation")}
+    if any(res is None for res in out.values()):
+        return None
+    sm, idp, inp = out["samples"], out["intrinsic_dim"]["params"], out["interpolation"]["params"]
+    d_sm, d_id, d_in = _defaults(samples_report), _defaults(run_id_study), _defaults(run_interpolation_study)
+    grid = [g for g in d_in["t_bar_grid"] if g <= preset.diffusion.T - 1]
+    same = [sm["checkpoint_step"] == step, sm["samples_per_target"] == d_sm["samples_per_target"],
+            idp["checkpoint_step"] == step, idp["seed"] == seed, idp["t"] == d_id["t"], idp["K"] == d_id["K"],
+            idp["baseline_samples_per_target"] == d_id["baseline_samples"],
+            out["intrinsic_dim"]["t_sweep"]["values"] == list(d_id["t_sweep"]),
+            out["intrinsic_dim"]["K_sweep"]["values"] == list(d_id["K_sweep"]),
+            inp["checkpoint_step"] == step, inp["seed"] == seed, inp["t_bar"] == d_in["t_bar"],
+            inp["n_alpha"] == d_in["n_alpha"], inp["targets"] == preset.data.eval_targets,
+            inp["sweep_targets"] == d_in["sweep_targets"], inp["refine"] == d_in["refine"],
+            inp["t_bar_grid"] == grid]
+    return out if all(same) else None
+
+
+def _study_key(ck: Checkpoint, seed: int, kw: dict) -> str:
+    """Cache key of one checkpoint's three results: its sha256, the seed and parameters, the data version and the
+    source of every module the studies run (a change to any of them computes afresh)."""
+    import ikgeo.analysis.id_study as a
+    import ikgeo.analysis.interp_study as b
+    import ikgeo.analysis.interpolation as c
+    import ikgeo.analysis.intrinsic_dim as d
+    import ikgeo.analysis.score_anatomy as e
+    import ikgeo.constraints as f
+    import ikgeo.diffusion.ddim as g
+    import ikgeo.diffusion.evaluate as h
+    from ikgeo.data import DATA_VERSION
+
+    h_ = hashlib.sha256(json.dumps([ck.sha256, seed, kw, DATA_VERSION], sort_keys=True, default=list).encode())
+    for mod in (a, b, c, d, e, f, g, h):
+        h_.update(Path(mod.__file__).read_bytes())
+    return h_.hexdigest()[:16]
+
+
+def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None = None, seed: int = 0,
+                      study_parameters: dict | None = None, reuse_results: bool = True, write: bool = True,
+                      progress: bool = True) -> dict:
+    """Measure every checkpoint of the run (default: :func:`committed_checkpoints`) with the sections' own
+    studies; see the module docstring for the keys. ``study_parameters``: keyword arguments for the studies
+    other than their defaults, ``{"samples": {...}, "intrinsic_dim": {...}, "interpolation": {...}}`` (e.g.
+    ``{"intrinsic_dim": {"t": 25}}``). ``reuse_results``: with the default parameters, read the sections' results
+    files instead of recomputing the checkpoint they were computed at, when they were computed with those
+    defaults and ``seed`` (``python -m ikgeo samples`` and the pages' default parameters)."""
+    from tqdm.auto import tqdm
+
+    from ikgeo.analysis.id_study import run_id_study
+    from ikgeo.analysis.interp_study import run_interpolation_study
+    from ikgeo.data import cache_dir
+    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion.evaluate import samples_report
+    from ikgeo.paths import write_json
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    cks = committed_checkpoints(robot.name, preset) if checkpoints is None else sorted(checkpoints,
+                                                                                     key=lambda c: c.step)
+    if not cks:
+        raise ValueError("checkpoints must hold at least one Checkpoint")
+    kw = dict(study_parameters or {})
+    unknown = set(kw) - {"samples", "intrinsic_dim", "interpolation"}
+    if unknown:
+        raise ValueError(f"study_parameters keys must be among 'samples', 'intrinsic_dim', 'interpolation', "
+                         f"got {sorted(unknown)}")
+    per_step = []
+    for ck in tqdm(cks, desc=f"history {robot.name}", disable=not progress):
+        tm = load_model(robot.name, preset, path=ck.path)
+        reuse = reuse_results and ck.commit is None and not kw
+        res = _reuse(preset, robot.name, tm.step, seed) if reuse else None
+        cached = cache_dir() / "history" / f"{robot.name}-{preset.name}" / f"results-{_study_key(ck, seed, kw)}.json"
+        if res is None and cached.exists():
+            res = json.loads(cached.read_text())
+        if res is None:
+            res = {"samples": samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {})),
+                   "intrinsic_dim": run_id_study(robot, preset, seed=seed, model=tm, write=False, progress=False,
+                                                 **kw.get("intrinsic_dim", {})),
+                   "interpolation": run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
+                                                            progress=False, **kw.get("interpolation", {}))}
+            write_json(cached, res)
+            res = json.loads(cached.read_text())  # as a later run reads it back (tuples become lists)
+        per_step.append(res)
+    steps = [ck.step for ck in cks]
+    id_params = per_step[-1]["intrinsic_dim"]["params"]
+    out = {"params": {"robot": robot.name, "preset": preset.name, "seed": seed, "t": id_params["t"],
+                      "K": id_params["K"], "study_parameters": kw, "steps": steps,
+                      "commits": [ck.commit for ck in cks], "sha256": [ck.sha256 for ck in cks],
+                      "wall_seconds": [ck.wall_seconds for ck in cks]},
+           "samples": {}, "intrinsic_dim": {}, "interpolation": {}, "verdicts": [], "extrapolation": []}
+    for fam in FAMILY_NAMES:
+        first = per_step[0]["samples"]["families"][fam]
+        out["samples"][fam] = {**{m: [r["samples"]["families"][fam][m] for r in per_step] for m in ("pos_mm", "orn_deg")},
+                               "paper_pos_mm": first["paper_pos_mm"], "paper_orn_deg": first["paper_orn_deg"]}
+        ids = [r["intrinsic_dim"]["families"][fam] for r in per_step]
+        analytic = ids[0]["analytic_id"]
+        out["intrinsic_dim"][fam] = {
+            "analytic_id": analytic, "score_svd": [e["score_svd"] for e in ids],
+            "score_svd_dagger": [e["score_svd_dagger"] for e in ids],
+            "exact_fraction": [e["exact_fraction"] for e in ids],
+            "exact_targets": [int(sum(v == analytic for v in e["per_target"]["score_svd_dagger"])) for e in ids],
+            "targets": len(ids[0]["per_target"]["score_svd_dagger"])}
+        ins = [r["interpolation"]["families"][fam] for r in per_step]
+        out["interpolation"][fam] = {
+            "t_bar": [e["t_bar"] for e in ins],
+            **{m: [(e["lin"].get(m) or {}).get("median") for e in ins] for m in ("pos_mm", "orn_deg")},
+            "tau_med": [e["tau_med"] for e in ins], "rho_med": [e["rho_med"] for e in ins]}
+    for res in per_step:
+        out["verdicts"].append([*sample_verdicts(res["samples"], robot.name),
+                                *id_verdicts(res["intrinsic_dim"], robot.name),
+                                *interp_verdicts(res["interpolation"], robot.name)])
+    for section in ("samples", "interpolation"):
+        rows = [{(r["family"], r["metric"]): r for r in error_ratios(section, res[section], robot.name)}
+                for res in per_step]
+        for key, last in rows[-1].items():
+            if last["ratio"] > FACTOR:
+                ratios = [row[key]["ratio"] if key in row else None for row in rows]
+                out["extrapolation"].append({"section": section, "family": key[0], "metric": key[1],
+                                             "paper": last["paper"], "ratio": ratios,
+                                             **extrapolate(steps, [np.nan if r is None else r for r in ratios])})
+    if write:
+        from ikgeo.paths import write_results
+
+        write_results(preset.name, robot.name, "training_history", out)
+    return out

@@ -1,0 +1,157 @@
+"""The training-history study: checkpoints read back from git, measured like the final one, extrapolated."""
+
+import json
+import subprocess
+
+import numpy as np
+import pytest
+
+from ikgeo.analysis.training_history import (
+    committed_checkpoints,
+    extrapolate,
+    run_history_study,
+)
+
+# smaller studies than their defaults, so the test runs in seconds
+FAST = {"intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep": (10, 30)},
+        "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)}}
+
+
+def _git(root, *args):
+    subprocess.run(["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args], check=True,
+                   capture_output=True)
+
+
+@pytest.fixture(scope="module")
+def run_with_history(tmp_path_factory):
+    """A smoke run of the UR5 trained in two legs (20 then 40 steps), each leg's checkpoint committed to a git
+    repository; between them a commit of another run's meta.json (other data key), which must be skipped."""
+    from ikgeo.diffusion.train import model_dir, train
+
+    root = tmp_path_factory.mktemp("hist")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("IKGEO_MODELS", str(root / "models"))
+    mp.setenv("IKGEO_CACHE", str(root / "cache"))
+    mp.setenv("IKGEO_RESULTS", str(root / "results"))
+    _git(root, "init", "-q")
+    folder = model_dir("ur5", "smoke")
+    train("ur5", "smoke", device="cpu", steps=20, progress=False)
+    _git(root, "add", "models")
+    _git(root, "commit", "-q", "-m", "20 steps")
+    first = json.loads((folder / "meta.json").read_text())
+    other = {**first, "data_key": "another-dataset", "steps": 30}
+    (folder / "meta.json").write_text(json.dumps(other))
+    _git(root, "commit", "-q", "-am", "another run")
+    (folder / "meta.json").write_text(json.dumps(first))
+    train("ur5", "smoke", device="cpu", steps=40, resume=True, progress=False)
+    _git(root, "add", "models")
+    _git(root, "commit", "-q", "-m", "40 steps")
+    yield root, first
+    mp.undo()
+
+
+def test_extrapolate_recovers_a_power_law():
+    steps = np.array([1e4, 3e4, 1e5])
+    fit = extrapolate(steps, 4.0 * (steps / 1e4) ** -0.5)
+    assert fit["slope"] == pytest.approx(-0.5)
+    assert fit["steps_to_goal"] == pytest.approx(4e4)  # 4·(s/1e4)^−½ = 2 at s = 4e4
+    assert extrapolate(steps, [3.0, 3.0, 3.1])["steps_to_goal"] is None  # not falling: no goal
+    assert extrapolate([1e4, 2e4], [3.0, np.nan]) == {"slope": None, "steps_to_goal": None}
+
+
+def test_checkpoints_come_from_the_run_history(run_with_history):
+    root, first = run_with_history
+    cks = committed_checkpoints("ur5", "smoke")
+    assert [c.step for c in cks] == [20, 40]  # the other run's step 30 is not this run's
+    assert cks[0].commit is not None and cks[1].commit is None
+    assert cks[0].sha256 == first["ema_sha256"]
+    assert cks[0].path.is_relative_to(root / "cache" / "history")
+    import hashlib
+
+    assert hashlib.sha256(cks[0].path.read_bytes()).hexdigest() == first["ema_sha256"]
+
+
+def test_history_measures_each_checkpoint_like_the_final_one(run_with_history):
+    from ikgeo import get_preset, load_model, load_robot
+    from ikgeo.diffusion.evaluate import samples_report
+    from ikgeo.paths import read_results
+
+    res = run_history_study("ur5", "smoke", study_parameters=FAST, progress=False)
+    assert res["params"]["steps"] == [20, 40] and res["params"]["study_parameters"] == FAST
+    assert read_results("smoke", "ur5", "training_history") == json.loads(json.dumps(res))
+    for e in res["samples"].values():
+        assert len(e["pos_mm"]) == len(e["orn_deg"]) == 2
+    final = samples_report(load_model("ur5", "smoke"), load_robot("ur5"), get_preset("smoke"))
+    assert res["samples"]["plane"]["pos_mm"][1] == final["families"]["plane"]["pos_mm"]
+    assert res["samples"]["plane"]["pos_mm"][0] != res["samples"]["plane"]["pos_mm"][1]  # two different models
+    assert len(res["verdicts"]) == 2 and {v["section"] for v in res["verdicts"][0]} == {
+        "samples", "intrinsic_dim", "interpolation"}
+    ids = res["intrinsic_dim"]["se3"]
+    assert ids["analytic_id"] == 0 and len(ids["exact_targets"]) == 2 and 0 <= ids["exact_targets"][1] <= ids["targets"]
+    # every error above 2× at the last step is in the extrapolation, with its ratio at each step
+    for row in res["extrapolation"]:
+        assert row["ratio"][-1] > 2 and len(row["ratio"]) == 2
+    with pytest.raises(ValueError, match="study_parameters keys must be among"):
+        run_history_study("ur5", "smoke", study_parameters={"id": {}}, progress=False)
+
+
+def test_final_results_are_reused_only_at_default_parameters(run_with_history):
+    """The final checkpoint is read from the sections' results files only when they hold that checkpoint at the
+    studies' default parameters."""
+    from ikgeo import get_preset
+    from ikgeo.analysis.training_history import _reuse
+    from ikgeo.paths import read_results, write_results
+
+    preset = get_preset("smoke")
+    stub = {"samples": {"checkpoint_step": 40, "samples_per_target": 10, "families": {}},
+            "intrinsic_dim": {"params": {"checkpoint_step": 40, "seed": 0, "t": 15, "K": 50,
+                                         "baseline_samples_per_target": 400},
+                              "t_sweep": {"values": [1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99]},
+                              "K_sweep": {"values": [2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100]}},
+            "interpolation": {"params": {"checkpoint_step": 40, "seed": 0, "t_bar": "auto", "n_alpha": 21,
+                                         "targets": preset.data.eval_targets, "sweep_targets": 10, "refine": 0,
+                                         "t_bar_grid": [5, 10, 20, 35, 50, 70, 99]}}}
+    saved = {name: read_results("smoke", "ur5", name) for name in stub}
+    try:
+        for name, res in stub.items():
+            write_results("smoke", "ur5", name, res)
+        assert _reuse(preset, "ur5", 40, seed=0) is not None
+        assert _reuse(preset, "ur5", 20, seed=0) is None  # another checkpoint
+        assert _reuse(preset, "ur5", 40, seed=1) is None  # another seed
+        write_results("smoke", "ur5", "intrinsic_dim", {**stub["intrinsic_dim"],
+                                                         "params": {**stub["intrinsic_dim"]["params"], "t": 25}})
+        assert _reuse(preset, "ur5", 40, seed=0) is None  # a page rerun at t = 25 is not the default study
+    finally:
+        for name, res in saved.items():
+            if res is not None:
+                write_results("smoke", "ur5", name, res)
+
+
+def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):
+    import shutil
+
+    from ikgeo.diffusion.train import model_dir
+
+    src = model_dir("ur5", "smoke")
+    monkeypatch.setenv("IKGEO_MODELS", str(tmp_path / "models"))
+    shutil.copytree(src, model_dir("ur5", "smoke"))
+    with pytest.warns(UserWarning, match="not in a git clone"):
+        cks = committed_checkpoints("ur5", "smoke")
+    assert [c.step for c in cks] == [40] and cks[0].commit is None
+
+
+def test_missing_run_names_the_command(tmp_path, monkeypatch):
+    monkeypatch.setenv("IKGEO_MODELS", str(tmp_path / "none"))
+    with pytest.raises(FileNotFoundError, match="python -m ikgeo train --robot ur5 --preset smoke"):
+        committed_checkpoints("ur5", "smoke")
+
+
+def test_cli_history_help_and_bad_values(capsys):
+    from ikgeo import cli
+
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["history", "--help"])
+    assert exit_.value.code == 0 and "training_history.json" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(["history", "--robot", "kuka"])
+    assert exit_.value.code == 2 and "invalid choice: 'kuka'" in capsys.readouterr().err
