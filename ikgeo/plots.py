@@ -511,7 +511,7 @@ def training_history(result: dict, paper_interp: dict, factor: float = 2.0):
     for ax, section in zip(axes[:2], ("samples", "interpolation")):
         ax.axhspan(1e-3, factor, color="0.93", zorder=0)
         ax.axhline(factor, color="0.4", lw=0.9, ls="--")
-        top = factor * 1.5
+        top, low = factor * 1.5, 1.0
         for fam in FAMILY_NAMES:
             for metric in ("pos_mm", "orn_deg"):
                 ours = result[section][fam][metric]
@@ -520,7 +520,7 @@ def training_history(result: dict, paper_interp: dict, factor: float = 2.0):
                 if not ref or all(v is None for v in ours):
                     continue
                 r = np.array([np.nan if v is None else v / ref for v in ours])
-                top = max(top, np.nanmax(r) * 1.3)
+                top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
                 miss = missing.get((section, fam, metric))
                 colour = cols[FAMILIES[fam].k]
                 ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
@@ -534,7 +534,7 @@ def training_history(result: dict, paper_interp: dict, factor: float = 2.0):
         _log_axis(ax, "x")
         _log_axis(ax, "y")
         ax.set_xlim(steps[0] / 1e3 / 1.2, x_hi / 1e3)
-        ax.set_ylim(min(0.1, ax.get_ylim()[0]), top)
+        ax.set_ylim(low, top)
         ax.set_xlabel("training step [×1000]")
         ax.set_ylabel("this run ÷ paper (median error)")
         ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9)

@@ -56,6 +56,9 @@ def test_extrapolate_recovers_a_power_law():
     assert fit["slope"] == pytest.approx(-0.5)
     assert fit["steps_to_goal"] == pytest.approx(4e4)  # 4·(s/1e4)^−½ = 2 at s = 4e4
     assert extrapolate(steps, [3.0, 3.0, 3.1])["steps_to_goal"] is None  # not falling: no goal
+    # the line runs through the last point: a scattered series reaches 2× from where it ends, not from its fit
+    fit = extrapolate(steps, [4.0, 2.5, 2.2])
+    assert fit["steps_to_goal"] == pytest.approx(1e5 * (2 / 2.2) ** (1 / fit["slope"]))
     assert extrapolate([1e4, 2e4], [3.0, np.nan]) == {"slope": None, "steps_to_goal": None}
 
 

@@ -28,8 +28,9 @@ Keys:
   results;
 * ``extrapolation``: one row per error (section, family, metric) above ``FACTOR`` × the paper at the last
   step: its ratio at each step, the slope b of log(ratio) against log(step) fitted over all steps, and
-  ``steps_to_goal``, the step at which that line reaches ``FACTOR`` (null when b ≥ 0). A straight line on a
-  log-log plot through a handful of cycle ends is a rough guide, not a prediction.
+  ``steps_to_goal``, the step at which a line of that slope through the last step's ratio reaches ``FACTOR``
+  (null when b ≥ 0). A straight line on a log-log plot through a handful of cycle ends is a rough guide, not
+  a prediction.
 """
 
 from __future__ import annotations
@@ -114,7 +115,10 @@ def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
             continue
         path = cache / f"{step:07d}-{meta['ema_sha256'][:12]}.pt"
         if not path.exists():
-            blob = _git(top, "show", f"{commit}:{rel}/ema.pt", binary=True)
+            try:
+                blob = _git(top, "show", f"{commit}:{rel}/ema.pt", binary=True)
+            except subprocess.CalledProcessError:  # a commit of the records without the weights
+                continue
             if hashlib.sha256(blob).hexdigest() != meta["ema_sha256"]:
                 raise RuntimeError(f"ema.pt of commit {commit[:10]} does not match the sha256 in its meta.json")
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -126,15 +130,18 @@ def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
 
 
 def extrapolate(steps, ratios, factor: float = FACTOR) -> dict:
-    """Fit log(ratio) = a + b·log(step) by least squares; ``{"slope": b, "steps_to_goal": s}`` with s the step
-    where the line reaches ``factor`` (None when b ≥ 0 or fewer than two finite points)."""
+    """The slope b of log(ratio) against log(step) (least squares over the finite points) and ``steps_to_goal``,
+    the step at which a line of that slope through the last finite point reaches ``factor``:
+    ``{"slope": b, "steps_to_goal": s}`` (s None when b ≥ 0 or fewer than two finite points; s ≤ the last step
+    when that point is already within ``factor``)."""
     s, r = np.asarray(steps, dtype=float), np.asarray(ratios, dtype=float)
     ok = np.isfinite(r) & (r > 0) & (s > 0)
     if ok.sum() < 2:
         return {"slope": None, "steps_to_goal": None}
-    b, a = np.polyfit(np.log(s[ok]), np.log(r[ok]), 1)
-    goal = float(np.exp((np.log(factor) - a) / b)) if b < 0 else None
-    return {"slope": float(b), "steps_to_goal": goal}
+    b = float(np.polyfit(np.log(s[ok]), np.log(r[ok]), 1)[0])
+    last_s, last_r = s[ok][-1], r[ok][-1]
+    goal = float(last_s * (factor / last_r) ** (1 / b)) if b < 0 else None
+    return {"slope": b, "steps_to_goal": goal}
 
 
 def _defaults(fn) -> dict:
