@@ -60,6 +60,8 @@ def test_extrapolate_recovers_a_power_law():
     fit = extrapolate(steps, [4.0, 2.5, 2.2])
     assert fit["steps_to_goal"] == pytest.approx(1e5 * (2 / 2.2) ** (1 / fit["slope"]))
     assert extrapolate([1e4, 2e4], [3.0, np.nan]) == {"slope": None, "steps_to_goal": None}
+    slow = extrapolate(steps, [3.0, 2.99, 2.98])  # falling, but 2× lies beyond the horizon: no number, no overflow
+    assert slow["slope"] < 0 and slow["steps_to_goal"] is None
 
 
 def test_checkpoints_come_from_the_run_history(run_with_history):

@@ -29,7 +29,7 @@ Keys:
 * ``extrapolation``: one row per error (section, family, metric) above ``FACTOR`` × the paper at the last
   step: its ratio at each step, the slope b of log(ratio) against log(step) fitted over all steps, and
   ``steps_to_goal``, the step at which a line of that slope through the last step's ratio reaches ``FACTOR``
-  (null when b ≥ 0). A straight line on a log-log plot through a handful of cycle ends is a rough guide, not
+  (null when b ≥ 0 or beyond ``HORIZON`` × the last step). A straight line on a log-log plot through a handful of cycle ends is a rough guide, not
   a prediction.
 """
 
@@ -54,7 +54,7 @@ from ikgeo.analysis.scorecard import (
 )
 from ikgeo.constraints import FAMILY_NAMES
 
-__all__ = ["Checkpoint", "committed_checkpoints", "extrapolate", "run_history_study"]
+__all__ = ["HORIZON", "Checkpoint", "committed_checkpoints", "extrapolate", "run_history_study"]
 
 _SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
 
@@ -129,18 +129,22 @@ def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
     return [found[s] for s in sorted(found)]
 
 
+HORIZON = 1000.0  # extrapolations past this multiple of the last step are reported as out of reach (None)
+
+
 def extrapolate(steps, ratios, factor: float = FACTOR) -> dict:
     """The slope b of log(ratio) against log(step) (least squares over the finite points) and ``steps_to_goal``,
     the step at which a line of that slope through the last finite point reaches ``factor``:
-    ``{"slope": b, "steps_to_goal": s}`` (s None when b ≥ 0 or fewer than two finite points; s ≤ the last step
-    when that point is already within ``factor``)."""
+    ``{"slope": b, "steps_to_goal": s}``. s is None when b ≥ 0, when fewer than two points are finite, or when
+    s would exceed ``HORIZON`` × the last step; s ≤ the last step when that point is already within ``factor``."""
     s, r = np.asarray(steps, dtype=float), np.asarray(ratios, dtype=float)
     ok = np.isfinite(r) & (r > 0) & (s > 0)
     if ok.sum() < 2:
         return {"slope": None, "steps_to_goal": None}
     b = float(np.polyfit(np.log(s[ok]), np.log(r[ok]), 1)[0])
     last_s, last_r = s[ok][-1], r[ok][-1]
-    goal = float(last_s * (factor / last_r) ** (1 / b)) if b < 0 else None
+    log_gain = (np.log(factor) - np.log(last_r)) / b if b < 0 else np.inf
+    goal = float(last_s * np.exp(log_gain)) if log_gain <= np.log(HORIZON) else None
     return {"slope": b, "steps_to_goal": goal}
 
 
