@@ -180,23 +180,23 @@ def _reuse(preset, robot: str, step: int, seed: int):
     return out if all(same) else None
 
 
+# the modules whose source the three studies run; a change to any of them invalidates the cached results
+STUDY_MODULES = ("ikgeo.analysis.id_study", "ikgeo.analysis.interp_study", "ikgeo.analysis.interpolation",
+                 "ikgeo.analysis.intrinsic_dim", "ikgeo.analysis.score_anatomy", "ikgeo.constraints",
+                 "ikgeo.diffusion.ddim", "ikgeo.diffusion.evaluate")
+
+
 def _study_key(ck: Checkpoint, seed: int, kw: dict) -> str:
     """Cache key of one checkpoint's three results: its sha256, the seed and parameters, the data version and the
-    source of every module the studies run (a change to any of them computes afresh)."""
-    import ikgeo.analysis.id_study as a
-    import ikgeo.analysis.interp_study as b
-    import ikgeo.analysis.interpolation as c
-    import ikgeo.analysis.intrinsic_dim as d
-    import ikgeo.analysis.score_anatomy as e
-    import ikgeo.constraints as f
-    import ikgeo.diffusion.ddim as g
-    import ikgeo.diffusion.evaluate as h
+    source of :data:`STUDY_MODULES`."""
+    import importlib
+
     from ikgeo.data import DATA_VERSION
 
-    h_ = hashlib.sha256(json.dumps([ck.sha256, seed, kw, DATA_VERSION], sort_keys=True, default=list).encode())
-    for mod in (a, b, c, d, e, f, g, h):
-        h_.update(Path(mod.__file__).read_bytes())
-    return h_.hexdigest()[:16]
+    key = hashlib.sha256(json.dumps([ck.sha256, seed, kw, DATA_VERSION], sort_keys=True, default=list).encode())
+    for name in STUDY_MODULES:
+        key.update(Path(importlib.import_module(name).__file__).read_bytes())
+    return key.hexdigest()[:16]
 
 
 def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None = None, seed: int = 0,
