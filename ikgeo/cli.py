@@ -258,8 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Read each checkpoint of models/<robot>-<preset>/ from the git history (the same run: robot, "
                     "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
                     "the final one: samples.json, the ID study and the interpolation study, then the summary "
-                    "page's tests. Writes results/<preset>/<robot>/training_history.json. About 10 minutes per "
-                    "checkpoint and robot at cpu on one core. Needs a git clone with history.")
+                    "page's tests. Writes results/<preset>/<robot>/training_history.json. About 15 minutes per "
+                    "checkpoint and robot at cpu on one core, cached after the first run. Outside a git clone only "
+                    "the current checkpoint is measured.")
     hi.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
     hi.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which run (default: cpu)")
     hi.add_argument("--seed", type=int, default=0, help="seed of the three studies (default 0)")

@@ -493,12 +493,11 @@ def paper_ratios(rows: list[dict], factor: float = 2.0):
     return fig
 
 
-def training_history(result: dict, paper_interp: dict, factor: float = 2.0):
+def training_history(result: dict, factor: float = 2.0):
     """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
     linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
     shaded; the errors still above it at the last step drawn solid with their fitted line dashed up to the step
-    where it reaches ``factor``), and the share of targets whose Score-SVD† median equals n − k.
-    ``paper_interp``: the paper's Table tab:interp-full for this robot (``paper_values("interpolation_errors", robot)``)."""
+    where it reaches ``factor``), and the share of targets whose Score-SVD† median equals n − k."""
     robot = result["params"]["robot"]
     steps = np.array(result["params"]["steps"], dtype=float)
     ks = sorted({FAMILIES[f].k for f in FAMILY_NAMES})
@@ -512,25 +511,20 @@ def training_history(result: dict, paper_interp: dict, factor: float = 2.0):
         ax.axhspan(1e-3, factor, color="0.93", zorder=0)
         ax.axhline(factor, color="0.4", lw=0.9, ls="--")
         top, low = factor * 1.5, 1.0
-        for fam in FAMILY_NAMES:
-            for metric in ("pos_mm", "orn_deg"):
-                ours = result[section][fam][metric]
-                ref = (result[section][fam][f"paper_{metric}"] if section == "samples"
-                       else ((paper_interp.get(fam) or {}).get("lin", {}).get(metric) or [None])[0])
-                if not ref or all(v is None for v in ours):
-                    continue
-                r = np.array([np.nan if v is None else v / ref for v in ours])
-                top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
-                miss = missing.get((section, fam, metric))
-                colour = cols[FAMILIES[fam].k]
-                ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
-                        color=colour, alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.",
-                        label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
-                if miss and miss["slope"] is not None and miss["slope"] < 0:
-                    end = min(miss["steps_to_goal"], x_hi)
-                    xs = np.geomspace(steps[-1], end, 20)
-                    fit = r[-1] * (xs / steps[-1]) ** miss["slope"]
-                    ax.plot(xs / 1e3, fit, color=colour, lw=0.9, ls=(0, (2, 2)))
+        for row in (x for x in result["ratios"] if x["section"] == section):
+            fam, metric = row["family"], row["metric"]
+            r = np.array([np.nan if v is None else v for v in row["ratio"]], dtype=float)
+            top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
+            miss = missing.get((section, fam, metric))
+            colour = cols[FAMILIES[fam].k]
+            ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
+                    color=colour, alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.",
+                    label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+            if miss and miss["steps_to_goal"]:
+                end = min(miss["steps_to_goal"], x_hi)
+                xs = np.geomspace(steps[-1], end, 20)
+                fit = r[-1] * (xs / steps[-1]) ** miss["slope"]
+                ax.plot(xs / 1e3, fit, color=colour, lw=0.9, ls=(0, (2, 2)))
         _log_axis(ax, "x")
         _log_axis(ax, "y")
         ax.set_xlim(steps[0] / 1e3 / 1.2, x_hi / 1e3)

@@ -26,6 +26,8 @@ Keys:
   null where free), ``tau_med`` and ``rho_med``;
 * ``verdicts``: per step, the scorecard's verdicts (:mod:`ikgeo.analysis.scorecard`) on that step's three
   results;
+* ``ratios``: one row per error the paper reports (section "samples" or "interpolation", family, metric,
+  ``paper``) with this run ÷ paper at each step (:func:`ikgeo.analysis.scorecard.error_ratios`);
 * ``extrapolation``: one row per error (section, family, metric) above ``FACTOR`` × the paper at the last
   step: its ratio at each step, the slope b of log(ratio) against log(step) fitted over all steps, and
   ``steps_to_goal``, the step at which a line of that slope through the last step's ratio reaches ``FACTOR``
@@ -253,7 +255,7 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
                       "K": id_params["K"], "study_parameters": kw, "steps": steps,
                       "commits": [ck.commit for ck in cks], "sha256": [ck.sha256 for ck in cks],
                       "wall_seconds": [ck.wall_seconds for ck in cks]},
-           "samples": {}, "intrinsic_dim": {}, "interpolation": {}, "verdicts": [], "extrapolation": []}
+           "samples": {}, "intrinsic_dim": {}, "interpolation": {}, "verdicts": [], "ratios": [], "extrapolation": []}
     for fam in FAMILY_NAMES:
         first = per_step[0]["samples"]["families"][fam]
         out["samples"][fam] = {**{m: [r["samples"]["families"][fam][m] for r in per_step] for m in ("pos_mm", "orn_deg")},
@@ -278,12 +280,14 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
     for section in ("samples", "interpolation"):
         rows = [{(r["family"], r["metric"]): r for r in error_ratios(section, res[section], robot.name)}
                 for res in per_step]
-        for key, last in rows[-1].items():
-            if last["ratio"] > FACTOR:
-                ratios = [row[key]["ratio"] if key in row else None for row in rows]
-                out["extrapolation"].append({"section": section, "family": key[0], "metric": key[1],
-                                             "paper": last["paper"], "ratio": ratios,
-                                             **extrapolate(steps, [np.nan if r is None else r for r in ratios])})
+        for key in dict.fromkeys(k for row in rows for k in row):  # every (family, metric) the paper reports
+            ratios = [row[key]["ratio"] if key in row else None for row in rows]
+            entry = {"section": section, "family": key[0], "metric": key[1],
+                     "paper": next(row[key]["paper"] for row in rows if key in row), "ratio": ratios}
+            out["ratios"].append(entry)
+            if ratios[-1] is not None and ratios[-1] > FACTOR:
+                out["extrapolation"].append({**entry, **extrapolate(steps, [np.nan if r is None else r
+                                                                            for r in ratios])})
     if write:
         from ikgeo.paths import write_results
 
