@@ -190,3 +190,23 @@ def test_warm_restart_schedule_keeps_the_first_cycle():
             dataclasses.replace(ext, restarts=bad)
     with pytest.raises(ValueError, match="restarts"):
         TrainConfig(restarts=((10, 1e-3),))  # constant schedule
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_committed_cpu_checkpoint_matches_the_cpu_preset(robot):
+    """The committed checkpoint the book reads was trained by the cpu preset as the code states it
+    (same preset hash, full step count, same training set) and its weights are the ones its run recorded."""
+    import hashlib
+    import json
+
+    from ikgeo import data as data_mod
+    from ikgeo.diffusion.train import model_dir
+    from ikgeo.presets import content_hash
+
+    preset = ikgeo.get_preset("cpu")
+    folder = model_dir(robot, "cpu")
+    meta = json.loads((folder / "meta.json").read_text())
+    assert meta["preset_hash"] == content_hash(preset), "models/README.md, 'Continuing a run', says how to extend"
+    assert meta["steps"] == preset.train.steps
+    assert meta["data_key"] == data_mod.dataset_key(robot, preset, "train", preset.seed)
+    assert hashlib.sha256((folder / "ema.pt").read_bytes()).hexdigest() == meta["ema_sha256"]
