@@ -124,6 +124,30 @@ def test_resume_gives_same_weights(models, tmp_path):
     assert lines[0] == "step,loss,lr" and [int(r.split(",")[0]) for r in lines[1:]] == [10, 20, 30, 40]
 
 
+def test_resume_continues_a_shorter_version_of_the_schedule(models, tmp_path):
+    """A run extended by a warm restart continues the state its shorter schedule wrote and ends with the
+    weights of an uninterrupted run of the extended schedule; a state of any other preset is refused."""
+    import dataclasses
+    import shutil
+
+    smoke = ikgeo.get_preset("smoke")
+    cosine = dataclasses.replace(smoke.train, lr_schedule="cosine", lr_warmup=5, lr_final_frac=0.05)
+    short = dataclasses.replace(smoke, train=dataclasses.replace(cosine, steps=20))
+    long = dataclasses.replace(smoke, train=dataclasses.replace(cosine, steps=40, restarts=((20, 5e-4),)))
+    full = train("ur5", long, device="cpu", progress=False, out_dir=tmp_path / "full")
+    part = train("ur5", short, device="cpu", progress=False, out_dir=tmp_path / "part")
+    shutil.copytree(part, tmp_path / "other")
+    part = train("ur5", long, device="cpu", progress=False, out_dir=part, resume=True)
+    assert torch.load(part / "resume.pt", weights_only=False)["step"] == 40
+    a = torch.load(full / "ema.pt", weights_only=False)["state_dict"]
+    b = torch.load(part / "ema.pt", weights_only=False)["state_dict"]
+    for k in a:
+        assert torch.equal(a[k], b[k]), k
+    batch = dataclasses.replace(long, train=dataclasses.replace(long.train, batch=32))  # not a shorter version
+    with pytest.raises(ValueError, match="different run"):
+        train("ur5", batch, device="cpu", progress=False, out_dir=tmp_path / "other", resume=True)
+
+
 def test_trained_model_loads_and_uses_condition(models):
     train("ur5", "smoke", device="cpu", progress=False)
     tm = load_model("ur5", "smoke")

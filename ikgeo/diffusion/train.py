@@ -16,9 +16,10 @@ import csv
 import math
 import os
 import platform
+import sys
 import time
 import warnings
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -141,6 +142,31 @@ def _machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, {torch.get_num_threads()} torch threads, {gpu}, torch {torch.__version__}"
 
 
+def _shorter_schedule(preset, saved: dict, identity: dict, step: int) -> TrainConfig | None:
+    """The earlier, shorter version of ``preset``'s cosine schedule that wrote a state, if any.
+
+    A run extended by warm restarts (``TrainConfig.restarts``) changes the preset hash, but the
+    version cut at a cycle end ``e`` ≥ ``step`` (``steps = e``, restarts from ``e`` on dropped) sets
+    the learning rate of every step before ``e`` exactly as the extended one does, and every other
+    setting is equal. Its state at ``step`` is then what an uninterrupted run of the extended
+    preset reaches at ``step``, so continuing it keeps resume's guarantee. Returns that shorter
+    config when its preset hash is the saved one and the rest of the identity agrees, else None.
+    """
+    from ikgeo.presets import content_hash
+
+    if {k: v for k, v in saved.items() if k != "preset_hash"} != {k: v for k, v in identity.items()
+                                                                  if k != "preset_hash"}:
+        return None
+    t = preset.train
+    for end in sorted({s for s, _ in t.restarts if s >= step}):
+        short = replace(t, steps=end, restarts=tuple(r for r in t.restarts if r[0] < end))
+        if content_hash(replace(preset, train=short)) == saved["preset_hash"]:
+            if any(short.lr_at(s) != t.lr_at(s) for s in range(step)):  # the steps the state went through
+                return None
+            return short
+    return None
+
+
 def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", steps: int | None = None,
           out_dir: Path | None = None, progress: bool = True, bf16: bool = False, dataset=None,
           model_config: ModelConfig | None = None, train_config: TrainConfig | None = None,
@@ -191,8 +217,13 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     if resume and state_path.exists():
         st = torch.load(state_path, map_location=dev, weights_only=False)
         if st["identity"] != identity:
-            raise ValueError(f"{state_path} was written by a different run ({st['identity']}); "
-                             f"expected {identity}. Remove it or train without --resume.")
+            shorter = _shorter_schedule(preset, st["identity"], identity, st["step"])
+            if shorter is None:
+                raise ValueError(f"{state_path} was written by a different run ({st['identity']}); "
+                                 f"expected {identity}. Remove it or train without --resume.")
+            print(f"resume: {state_path} was written by this preset with its schedule cut at step {shorter.steps:,}, "
+                  f"which sets every step before that exactly as the current {cfg.steps:,}-step schedule does; "
+                  f"continuing it from step {st['step']:,}", file=sys.stderr)
         model.load_state_dict(st["model"])
         ema.load_state_dict(st["ema"])
         opt.load_state_dict(st["opt"])
