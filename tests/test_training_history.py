@@ -132,6 +132,25 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
                 write_results("smoke", "ur5", name, res)
 
 
+def test_reused_final_results_are_cached_for_later_runs(run_with_history, monkeypatch):
+    """Results read from the sections' files for the final checkpoint are also stored under that checkpoint's
+    cache key, so a history taken after the run is extended does not measure this step again."""
+    from ikgeo.analysis import training_history as th
+    from ikgeo.data import cache_dir
+
+    final = committed_checkpoints("ur5", "smoke")[-1]
+    measured = run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False,
+                                 write=False)
+    fast = json.loads(next(p for p in (cache_dir() / "history" / "ur5-smoke").glob("results-*.json")
+                           if th._study_key(final, 0, FAST) in p.name).read_text())
+    monkeypatch.setattr(th, "_reuse", lambda *a, **k: fast)  # as if the pages had written these results
+    cached = cache_dir() / "history" / "ur5-smoke" / f"results-{th._study_key(final, 0, {})}.json"
+    assert not cached.exists()
+    reused = run_history_study("ur5", "smoke", checkpoints=[final], progress=False, write=False)
+    assert json.loads(cached.read_text()) == fast
+    assert reused["samples"] == measured["samples"]
+
+
 def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):
     import shutil
 

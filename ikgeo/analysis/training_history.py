@@ -9,7 +9,9 @@ the same run (robot, preset, data key, model size) as the current one, checks it
 them, the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation
 study (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Each
 checkpoint's three results are cached beside it, keyed by its sha256, the parameters and the studies' source
-(about 15 minutes per checkpoint and arm at ``cpu`` on one core; a rerun reads them back).
+(about 15 minutes per checkpoint and arm at ``cpu`` on one core; a rerun reads them back). The final
+checkpoint's results, read from the sections' results files when they match, are cached the same way, so a
+history taken after the run is extended measures only the new checkpoint.
 
 Keys:
 
@@ -238,6 +240,8 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
         reuse = reuse_results and ck.commit is None and not kw
         res = _reuse(preset, robot.name, tm.step, seed) if reuse else None
         cached = cache_dir() / "history" / f"{robot.name}-{preset.name}" / f"results-{_study_key(ck, seed, kw)}.json"
+        if res is not None and not cached.exists():  # so that once the run is extended, this step is not re-measured
+            write_json(cached, res)
         if res is None and cached.exists():
             res = json.loads(cached.read_text())
         if res is None:
