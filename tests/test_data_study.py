@@ -47,4 +47,5 @@ def test_paper_preset_has_the_papers_training_settings():
         else:
             assert paper == ours, setting
     cpu = {s: o for s, _, o in training_settings("cpu")}
-    assert cpu["hidden width"] == "256" and cpu["learning rate"].startswith("4 cosine cycles")
+    cycles = len(ikgeo.get_preset("cpu").train.restarts) + 1
+    assert cpu["hidden width"] == "256" and cpu["learning rate"].startswith(f"{cycles} cosine cycles")
