@@ -141,8 +141,8 @@ def test_reused_final_results_are_cached_for_later_runs(run_with_history, monkey
     final = committed_checkpoints("ur5", "smoke")[-1]
     measured = run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False,
                                  write=False)
-    fast = json.loads(next(p for p in (cache_dir() / "history" / "ur5-smoke").glob("results-*.json")
-                           if th._study_key(final, 0, FAST) in p.name).read_text())
+    fast = json.loads((cache_dir() / "history" / "ur5-smoke" / f"results-{th._study_key(final, 0, FAST)}.json")
+                      .read_text())
     monkeypatch.setattr(th, "_reuse", lambda *a, **k: fast)  # as if the pages had written these results
     cached = cache_dir() / "history" / "ur5-smoke" / f"results-{th._study_key(final, 0, {})}.json"
     assert not cached.exists()

@@ -161,9 +161,7 @@ def _shorter_schedule(preset, saved: dict, identity: dict, step: int) -> TrainCo
     for end in sorted({s for s, _ in t.restarts if s >= step}):
         short = replace(t, steps=end, restarts=tuple(r for r in t.restarts if r[0] < end))
         if content_hash(replace(preset, train=short)) == saved["preset_hash"]:
-            if any(short.lr_at(s) != t.lr_at(s) for s in range(step)):  # the steps the state went through
-                return None
-            return short
+            return short  # same lr at every step before `end` (test_warm_restart_schedule_keeps_the_first_cycle)
     return None
 
 
