@@ -1,4 +1,4 @@
-"""Command line: ``python -m ikgeo {families,data,train,samples,history,ablation,run,book} ...`` (see ``--help`` of each)."""
+"""Command line: ``python -m ikgeo {families,data,train,samples,history,width-probe,ablation,run,book} ...`` (see ``--help`` of each)."""
 
 from __future__ import annotations
 
@@ -117,6 +117,32 @@ def _samples(args) -> int:
         out = results_dir(preset.name, name) / "samples.json"
         write_json(out, report, indent=2)
         print(f"written {out}")
+    return 0
+
+
+def _width_probe(args) -> int:
+    """Train (or continue) the width probe of one robot, measure it and write width_probe.json."""
+    import json
+
+    import torch
+
+    from ikgeo.analysis.width_probe import probe_dir, run_width_probe, train_probe
+    from ikgeo.presets import WIDTH_PROBES
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    meta = probe_dir(args.robot, args.preset) / "meta.json"
+    if not meta.exists() or json.loads(meta.read_text())["steps"] < WIDTH_PROBES[args.preset].steps:
+        train_probe(args.robot, args.preset, device=args.device, progress=not args.quiet)
+    res = run_width_probe(args.robot, args.preset, progress=not args.quiet)
+    p = res["params"]
+    held = lambda vs: f"{sum(bool(v['holds']) for v in vs)}/{len(vs)}"
+    print(f"{args.robot}: claims holding, {p['base_parameters'] / 1e6:.2f}M-parameter run at steps "
+          + ", ".join(f"{s:,}" for s in p["base_steps"]) + ": "
+          + " → ".join(held(vs) for vs in res["verdicts"]["base"])
+          + f"; {p['probe_parameters'] / 1e6:.2f}M-parameter probe at {p['probe_steps']:,}: "
+          + held(res["verdicts"]["probe"]))
+    print(f"written {results_dir(args.preset, args.robot) / 'width_probe.json'}")
     return 0
 
 
@@ -268,6 +294,21 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also recompute the final checkpoint instead of reading the results pages' files")
     hi.add_argument("--quiet", action="store_true", help="no progress bar")
     hi.set_defaults(func=_history)
+    wp = sub.add_parser(
+        "width-probe", help="train a wider network for the first cosine cycle and measure it beside the run",
+        description="Train the preset's wider probe network (ikgeo.presets.WIDTH_PROBES) on the robot's training "
+                    "set for the first cosine cycle of the preset's schedule, into models/<robot>-<preset>-w<width>/ "
+                    "(resumed when interrupted, skipped when finished), then measure it as the history pages measure "
+                    "each checkpoint (same seed and study parameters) and set it beside "
+                    "results/<preset>/<robot>/training_history.json (run `history` first). Writes results/<preset>/<robot>/width_probe.json. At cpu: 60,000 steps of a "
+                    "4.16M-parameter network, about 95 minutes on two threads, then about 15 minutes to measure.")
+    wp.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
+    wp.add_argument("--preset", choices=sorted(__import__("ikgeo.presets").presets.WIDTH_PROBES), default="cpu",
+                    help="whose probe (default: cpu)")
+    wp.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
+    wp.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads (default: torch's)")
+    wp.add_argument("--quiet", action="store_true", help="no progress bars")
+    wp.set_defaults(func=_width_probe)
     ab = sub.add_parser(
         "ablation", help="training-set-size ablation: per-family models against N (cached, resumable)",
         description="Train one per-family model for every (robot, family, N) cell of the preset's N grid on N "

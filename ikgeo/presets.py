@@ -16,7 +16,7 @@ from ikgeo.diffusion.schedule import Schedule
 from ikgeo.diffusion.train import TrainConfig
 
 __all__ = ["FamilySampling", "DataPreset", "Preset", "PRESETS", "get_preset", "content_hash", "AblationSettings",
-           "ABLATIONS"]
+           "ABLATIONS", "WidthProbe", "WIDTH_PROBES"]
 
 
 @dataclass(frozen=True)
@@ -184,6 +184,28 @@ ABLATIONS: dict[str, AblationSettings] = {
                                               checkpoint_every=1_000, log_every=100)),
     "paper": AblationSettings(sizes=(500, 1_000, 2_500, 5_000, 10_000, 20_000, 40_000), model=ModelConfig(),
                               train=TrainConfig()),
+}
+
+
+@dataclass(frozen=True)
+class WidthProbe:
+    """A wider network trained for the first cosine cycle of the preset's schedule and measured like the preset's
+    own run (:mod:`ikgeo.analysis.width_probe`): does width buy more per step than the preset's network?
+
+    ``model``: the wider denoiser; ``steps``: training steps, the end of the preset schedule's first cycle (so
+    every step's learning rate equals the preset run's, whose checkpoint at that step is in the history).
+    """
+
+    model: ModelConfig
+    steps: int
+
+
+# cpu: 384 wide (4.16M parameters against 1.85M), the widest size that trains the 60,000 steps of the first
+# cycle within a session on this machine: 12.7 bare steps/s with two torch threads, 7.1 with one (256 wide:
+# 23.4 and 13.2; measured in one process, models/README.md).
+WIDTH_PROBES: dict[str, WidthProbe] = {
+    "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
+    "cpu": WidthProbe(model=ModelConfig(width=384, depth=4, expansion=2, emb=384), steps=60_000),
 }
 
 
