@@ -555,8 +555,8 @@ def training_history(result: dict, factor: float = 2.0):
 def width_probe(probe: dict, factor: float = 2.0):
     """The preset's run against the wider probe (``probe``: ``width_probe.json``) over training work (parameters ×
     steps, log axis): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
-    run's checkpoints (the errors above ``factor`` at its last step drawn solid), the probe's values as large open
-    markers; right, the share of targets whose Score-SVD† median equals n − k."""
+    run's checkpoints (labelled with their steps; the errors above ``factor`` at its last step drawn dark), the probe's
+    values as large open markers; right, the share of targets whose Score-SVD† median equals n − k."""
     p = probe["params"]
     robot = p["robot"]
     base_x = np.array(p["base_compute"], dtype=float) / 1e9
@@ -582,9 +582,10 @@ def width_probe(probe: dict, factor: float = 2.0):
             ax.plot([probe_x], [q], marker=markers[fam], ms=7 if miss else 5, mfc="none", mew=1.4 if miss else 0.8,
                     color=colour, alpha=1.0 if miss else 0.5, ls="none")
         ax.axvline(probe_x, color="0.55", lw=0.7, ls=":")
-        _log_axis(ax, "x")
         _log_axis(ax, "y")
         ax.set_ylim(low, top)
+        for x, s in zip(base_x, p["base_steps"]):  # the run's step at each checkpoint
+            ax.text(x, low * 1.04, f"{s // 1000}k", fontsize=6, ha="center", va="bottom", color="0.35")
         ax.set_xlabel("parameters × training steps [×10⁹]")
         ax.set_ylabel("this run ÷ paper (median error)")
         ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9)
@@ -600,7 +601,6 @@ def width_probe(probe: dict, factor: float = 2.0):
     ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
     ax.axvline(probe_x, color="0.55", lw=0.7, ls=":")
     ax.set_ylim(-0.03, 1.03)
-    _log_axis(ax, "x")
     ax.set_xlabel("parameters × training steps [×10⁹]")
     ax.set_ylabel("targets with Score-SVD† = n − k")
     ax.set_title("intrinsic dimension", fontsize=9)

@@ -19,8 +19,9 @@ CI_PAGES = ["dataset_ur5.ipynb", "dataset_panda.ipynb", "diffusion_ur5.ipynb", "
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
 # results a page reads rather than recomputes (the size ablation's sweep takes about an hour, and its page
-# also sums the other robot's cell times; the training history measures every checkpoint, ≈ 45 min per arm)
-READS = {"size_ablation": ["size_ablation.json"], "training_history": ["training_history.json"]}
+# also sums the other robot's cell times; the training history measures every checkpoint, ≈ 45 min per arm, and the
+# width probe, where one was trained, ≈ 12 min)
+READS = {"size_ablation": ["size_ablation.json"], "training_history": ["training_history.json", "width_probe.json"]}
 
 
 def _nbval(nb, results):
@@ -49,5 +50,6 @@ def test_committed_page_reproduces(page, tmp_path):
     for name in READS.get(section, []):
         for r in ("ur5", "panda"):
             (tmp_path / "results" / "cpu" / r).mkdir(parents=True, exist_ok=True)
-            shutil.copy(REPO / "results" / "cpu" / r / name, tmp_path / "results" / "cpu" / r / name)
+            if (REPO / "results" / "cpu" / r / name).exists():  # not every arm has a width probe
+                shutil.copy(REPO / "results" / "cpu" / r / name, tmp_path / "results" / "cpu" / r / name)
     _nbval(nb, tmp_path / "results")
