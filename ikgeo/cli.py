@@ -300,8 +300,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "set for the first cosine cycle of the preset's schedule, into models/<robot>-<preset>-w<width>/ "
                     "(resumed when interrupted, skipped when finished), then measure it as the history pages measure "
                     "each checkpoint (same seed and study parameters) and set it beside "
-                    "results/<preset>/<robot>/training_history.json (run `history` first). Writes results/<preset>/<robot>/width_probe.json. At cpu: 60,000 steps of a "
-                    "4.16M-parameter network, about 95 minutes on two threads, then about 15 minutes to measure.")
+                    "results/<preset>/<robot>/training_history.json (run `history` first). Writes "
+                    "results/<preset>/<robot>/width_probe.json. At cpu: 60,000 steps of a 4.16M-parameter network, "
+                    "about 85 minutes on two threads, then about 12 minutes to measure.")
     wp.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
     wp.add_argument("--preset", choices=sorted(__import__("ikgeo.presets").presets.WIDTH_PROBES), default="cpu",
                     help="whose probe (default: cpu)")

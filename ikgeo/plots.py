@@ -554,7 +554,7 @@ def training_history(result: dict, factor: float = 2.0):
 
 def width_probe(probe: dict, factor: float = 2.0):
     """The preset's run against the wider probe (``probe``: ``width_probe.json``) over training work (parameters ×
-    steps, log axis): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
+    steps): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
     run's checkpoints (labelled with their steps; the errors above ``factor`` at its last step drawn dark), the probe's
     values as large open markers; right, the share of targets whose Score-SVD† median equals n − k."""
     p = probe["params"]

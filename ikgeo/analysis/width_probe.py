@@ -107,8 +107,7 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     seed, kw = base["params"]["seed"], base["params"]["study_parameters"]
     ck, meta = _checkpoint(robot.name, preset)
     probe = run_history_study(robot, preset, checkpoints=[ck], seed=seed, study_parameters=kw,
-                              reuse_results=False, write=False,
-                              progress=progress)
+                              reuse_results=False, write=False, progress=progress)
     base_meta = json.loads((model_dir(robot.name, preset.name) / "meta.json").read_text())
     n_base, n_probe = base_meta["parameters"], meta["parameters"]
     probe_ratios = {(r["section"], r["family"], r["metric"]): r["ratio"][0] for r in probe["ratios"]}
