@@ -23,7 +23,7 @@ Keys:
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, replace
+from dataclasses import asdict
 from pathlib import Path
 
 __all__ = ["probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
@@ -52,12 +52,7 @@ def probe_train_config(preset="cpu"):
     from ikgeo.presets import get_preset
 
     preset = get_preset(preset)
-    probe, cfg = _probe(preset), preset.train
-    ends = [s for s, _ in cfg.restarts] + [cfg.steps]
-    if probe.steps not in ends:
-        raise ValueError(f"the width probe's steps must be a cycle end of the {preset.name} schedule {ends}, "
-                         f"got {probe.steps}")
-    return replace(cfg, steps=probe.steps, restarts=tuple(r for r in cfg.restarts if r[0] < probe.steps))
+    return preset.train.cut_at(_probe(preset).steps)
 
 
 def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto", progress: bool = True) -> Path:

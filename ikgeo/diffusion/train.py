@@ -81,6 +81,14 @@ class TrainConfig:
         frac = (step - self.lr_warmup) / max(1, length - self.lr_warmup)
         return peak * (self.lr_final_frac + (1 - self.lr_final_frac) * 0.5 * (1 + math.cos(math.pi * min(frac, 1.0))))
 
+    def cut_at(self, end: int) -> TrainConfig:
+        """This schedule stopped at the cycle end ``end`` (``steps = end``, the restarts from ``end`` on dropped):
+        the same learning rate at every step before ``end``. ``end`` must be a cycle end, else ValueError."""
+        ends = [s for s, _ in self.restarts] + [self.steps]
+        if end not in ends:
+            raise ValueError(f"end must be a cycle end of the schedule {ends}, got {end}")
+        return replace(self, steps=end, restarts=tuple(r for r in self.restarts if r[0] < end))
+
 
 def model_dir(robot: str, preset_name: str) -> Path:
     """Where a run's files live: ``$IKGEO_MODELS`` or ``models/`` in the repo, then ``<robot>-<preset>``."""
@@ -159,7 +167,7 @@ def _shorter_schedule(preset, saved: dict, identity: dict, step: int) -> TrainCo
         return None
     t = preset.train
     for end in sorted({s for s, _ in t.restarts if s >= step}):
-        short = replace(t, steps=end, restarts=tuple(r for r in t.restarts if r[0] < end))
+        short = t.cut_at(end)
         if content_hash(replace(preset, train=short)) == saved["preset_hash"]:
             return short  # same lr at every step before `end` (test_warm_restart_schedule_keeps_the_first_cycle)
     return None
