@@ -140,8 +140,9 @@ def _width_probe(args) -> int:
     print(f"{args.robot}: claims holding, {p['base_parameters'] / 1e6:.2f}M-parameter run at steps "
           + ", ".join(f"{s:,}" for s in p["base_steps"]) + ": "
           + " → ".join(held(vs) for vs in res["verdicts"]["base"])
-          + f"; {p['probe_parameters'] / 1e6:.2f}M-parameter probe at {p['probe_steps']:,}: "
-          + held(res["verdicts"]["probe"]))
+          + f"; {p['probe_parameters'] / 1e6:.2f}M-parameter probe at steps "
+          + ", ".join(f"{s:,}" for s in p["probe_steps"]) + ": "
+          + " → ".join(held(vs) for vs in res["verdicts"]["probe"]))
     print(f"written {results_dir(args.preset, args.robot) / 'width_probe.json'}")
     return 0
 
@@ -295,14 +296,16 @@ def build_parser() -> argparse.ArgumentParser:
     hi.add_argument("--quiet", action="store_true", help="no progress bar")
     hi.set_defaults(func=_history)
     wp = sub.add_parser(
-        "width-probe", help="train a wider network for the first cosine cycle and measure it beside the run",
+        "width-probe", help="train a wider network through the first cosine cycles and measure it beside the run",
         description="Train the preset's wider probe network (ikgeo.presets.WIDTH_PROBES) on the robot's training "
-                    "set for the first cosine cycle of the preset's schedule, into models/<robot>-<preset>-w<width>/ "
-                    "(resumed when interrupted, skipped when finished), then measure it as the history pages measure "
-                    "each checkpoint (same seed and study parameters) and set it beside "
+                    "set up to the probe's cycle end of the preset's schedule (same learning rate at every step), "
+                    "into models/<robot>-<preset>-w<width>/ (resumed when interrupted, skipped when finished), then "
+                    "measure it at each of its cycle ends (the current checkpoint and those committed before it) as "
+                    "the history pages measure each checkpoint (same seed and study parameters) and set it beside "
                     "results/<preset>/<robot>/training_history.json (run `history` first). Writes "
-                    "results/<preset>/<robot>/width_probe.json. At cpu: 60,000 steps of a 4.16M-parameter network, "
-                    "about 85 minutes on two threads, then about 12 minutes to measure.")
+                    "results/<preset>/<robot>/width_probe.json. At cpu: a 4.16M-parameter network, about 85 minutes "
+                    "on two threads for the first 60,000 steps and 55 for the next 40,000, then about 12 minutes "
+                    "to measure each new cycle end.")
     wp.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
     wp.add_argument("--preset", choices=sorted(__import__("ikgeo.presets").presets.WIDTH_PROBES), default="cpu",
                     help="whose probe (default: cpu)")

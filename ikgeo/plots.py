@@ -552,15 +552,24 @@ def training_history(result: dict, factor: float = 2.0):
     return fig
 
 
+def _probe_steps(ax, xs, steps):
+    """Dotted verticals at the probe's checkpoints, each labelled with its step at the top of ``ax``."""
+    for x, s in zip(xs, steps):
+        ax.axvline(x, color="0.55", lw=0.7, ls=":")
+        ax.text(x, 0.985, f"probe {s // 1000}k", transform=ax.get_xaxis_transform(), fontsize=6, ha="center",
+                va="top", color="0.35")
+
+
 def width_probe(probe: dict, factor: float = 2.0):
     """The preset's run against the wider probe (``probe``: ``width_probe.json``) over training work (parameters ×
     steps): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
     run's checkpoints (labelled with their steps; the errors above ``factor`` at its last step drawn dark), the probe's
-    values as large open markers; right, the share of targets whose Score-SVD† median equals n − k."""
+    values at each of its checkpoints as large open markers joined by a dotted line (its steps labelled at the
+    top); right, the share of targets whose Score-SVD† median equals n − k."""
     p = probe["params"]
     robot = p["robot"]
     base_x = np.array(p["base_compute"], dtype=float) / 1e9
-    probe_x = float(p["probe_compute"]) / 1e9
+    probe_x = np.array(p["probe_compute"], dtype=float) / 1e9
     ks = sorted({FAMILIES[f].k for f in FAMILY_NAMES})
     cols = dict(zip(ks, shades(robot, len(ks))))
     markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
@@ -573,15 +582,15 @@ def width_probe(probe: dict, factor: float = 2.0):
         for row in (x for x in probe["ratios"] if x["section"] == section):
             fam, metric = row["family"], row["metric"]
             r = np.array([np.nan if v is None else v for v in row["base"]], dtype=float)
-            q = np.nan if row["probe"] is None else row["probe"]
-            top, low = max(top, np.nanmax([*r, q]) * 1.3), min(low, np.nanmin([*r, q]) / 1.3)
+            q = np.array([np.nan if v is None else v for v in row["probe"]], dtype=float)
+            top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
             miss = r[-1] > factor
             colour = cols[FAMILIES[fam].k]
             ax.plot(base_x, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7, color=colour,
                     alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.")
-            ax.plot([probe_x], [q], marker=markers[fam], ms=7 if miss else 5, mfc="none", mew=1.4 if miss else 0.8,
-                    color=colour, alpha=1.0 if miss else 0.5, ls="none")
-        ax.axvline(probe_x, color="0.55", lw=0.7, ls=":")
+            ax.plot(probe_x, q, marker=markers[fam], ms=7 if miss else 5, mfc="none", mew=1.4 if miss else 0.8,
+                    color=colour, alpha=1.0 if miss else 0.5, ls=":", lw=0.8 if miss else 0.5)
+        _probe_steps(ax, probe_x, p["probe_steps"])
         _log_axis(ax, "y")
         ax.set_ylim(low, top)
         for x, s in zip(base_x, p["base_steps"]):  # the run's step at each checkpoint
@@ -596,16 +605,17 @@ def width_probe(probe: dict, factor: float = 2.0):
         share = np.array(e["exact_targets"]["base"], dtype=float) / e["targets"]
         ax.plot(base_x, share, marker=markers[fam], ms=3, lw=1.1, color=colour, ls="--" if fam == "se3" else "-",
                 label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
-        ax.plot([probe_x], [e["exact_targets"]["probe"] / e["targets"]], marker=markers[fam], ms=7, mfc="none",
-                mew=1.2, color=colour, ls="none")
+        ax.plot(probe_x, np.array(e["exact_targets"]["probe"], dtype=float) / e["targets"], marker=markers[fam],
+                ms=7, mfc="none", mew=1.2, color=colour, ls=":", lw=0.6)
     ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
-    ax.axvline(probe_x, color="0.55", lw=0.7, ls=":")
+    _probe_steps(ax, probe_x, p["probe_steps"])
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel("parameters × training steps [×10⁹]")
     ax.set_ylabel("targets with Score-SVD† = n − k")
     ax.set_title("intrinsic dimension", fontsize=9)
     _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
     fig.suptitle(f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide probe at "
-                 f"step {p['probe_steps']:,} (open markers)", fontsize=9)
+                 f"step{'s' if len(p['probe_steps']) > 1 else ''} " + ", ".join(f"{s:,}" for s in p["probe_steps"])
+                 + " (open markers)", fontsize=9)
     fig.tight_layout()
     return fig

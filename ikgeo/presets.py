@@ -189,11 +189,14 @@ ABLATIONS: dict[str, AblationSettings] = {
 
 @dataclass(frozen=True)
 class WidthProbe:
-    """A wider network trained for the first cosine cycle of the preset's schedule and measured like the preset's
-    own run (:mod:`ikgeo.analysis.width_probe`): does width buy more per step than the preset's network?
+    """A wider network trained through the first cosine cycles of the preset's schedule and measured like the
+    preset's own run (:mod:`ikgeo.analysis.width_probe`): does width buy more per step, or per unit of training
+    work, than the preset's network?
 
-    ``model``: the wider denoiser; ``steps``: training steps, the end of the preset schedule's first cycle (so
-    every step's learning rate equals the preset run's, whose checkpoint at that step is in the history).
+    ``model``: the wider denoiser; ``steps``: training steps, a cycle end of the preset's schedule (so every
+    step's learning rate equals the preset run's, whose checkpoint at each cycle end is in the history). The
+    probe is extended a cycle at a time by raising ``steps`` to the next cycle end; each finished cycle end is
+    committed, and measured, like the run's.
     """
 
     model: ModelConfig
@@ -202,10 +205,11 @@ class WidthProbe:
 
 # cpu: 384 wide (4.16M parameters against 1.85M), the widest size that trains the 60,000 steps of the first
 # cycle within a session on this machine: 12.7 bare steps/s with two torch threads, 7.1 with one (256 wide:
-# 23.4 and 13.2; measured in one process, models/README.md).
+# 23.4 and 13.2; measured in one process, models/README.md). Trained to the first cycle end, 60,000 steps, then
+# through the second to 100,000, where its training work (parameters × steps) is 94 % of the run's at 240,000.
 WIDTH_PROBES: dict[str, WidthProbe] = {
     "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
-    "cpu": WidthProbe(model=ModelConfig(width=384, depth=4, expansion=2, emb=384), steps=60_000),
+    "cpu": WidthProbe(model=ModelConfig(width=384, depth=4, expansion=2, emb=384), steps=100_000),
 }
 
 

@@ -1,10 +1,11 @@
-"""The width probe: a wider network on the first cycle of the preset's schedule, measured like the run's history."""
+"""The width probe: a wider network on the preset's schedule up to a cycle end, measured like the run's history."""
 
 import json
+import subprocess
 
 import pytest
 
-from ikgeo.analysis.training_history import Checkpoint, run_history_study
+from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
 from ikgeo.analysis.width_probe import (
     probe_dir,
     probe_train_config,
@@ -17,47 +18,64 @@ FAST = {"intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep":
         "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)}}
 
 
-def test_probe_schedule_is_the_first_cycle_of_the_cpu_schedule():
+def test_probe_schedule_is_the_cpu_schedule_up_to_a_cycle_end():
     cfg, base = probe_train_config("cpu"), get_preset("cpu").train
-    assert cfg.steps == WIDTH_PROBES["cpu"].steps == base.restarts[0][0]
-    assert cfg.restarts == ()
+    assert cfg.steps == WIDTH_PROBES["cpu"].steps in [s for s, _ in base.restarts] + [base.steps]
+    assert cfg.restarts == tuple(r for r in base.restarts if r[0] < cfg.steps)
     assert all(cfg.lr_at(s) == base.lr_at(s) for s in range(0, cfg.steps, 7))
-    assert cfg.lr_at(cfg.steps - 1) < 0.06 * cfg.lr  # it does decay to the end of the cycle
+    assert cfg.lr_at(cfg.steps - 1) < 0.06 * cfg.lr_at(cfg.steps - 20_000)  # it decays to the end of its cycle
     assert WIDTH_PROBES["cpu"].model.width > get_preset("cpu").model.width
     with pytest.raises(ValueError, match="preset must be one with a width probe"):
         probe_train_config("paper")
 
 
+def _git(root, *args):
+    subprocess.run(["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args], check=True,
+                   capture_output=True)
+
+
 def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypatch):
+    """A smoke base run and a smoke probe trained in two legs, each leg committed to a git repository: both of
+    the probe's checkpoints are measured, each exactly as the history measures it, and set beside the run."""
     from ikgeo.diffusion.train import train
 
     for var, sub in (("IKGEO_MODELS", "models"), ("IKGEO_CACHE", "cache"), ("IKGEO_RESULTS", "results")):
         monkeypatch.setenv(var, str(tmp_path / sub))
+    _git(tmp_path, "init", "-q")
     train("ur5", "smoke", device="cpu", progress=False)
-    with pytest.warns(UserWarning):  # not a git clone: the history holds the current checkpoint only
-        run_history_study("ur5", "smoke", study_parameters=FAST, progress=False)
+    _git(tmp_path, "add", "models")
+    _git(tmp_path, "commit", "-q", "-m", "base run")
+    run_history_study("ur5", "smoke", study_parameters=FAST, progress=False)
     with pytest.raises(FileNotFoundError, match="python -m ikgeo width-probe --robot ur5 --preset smoke"):
         run_width_probe("ur5", "smoke", progress=False)
-    run = train_probe("ur5", "smoke", device="cpu", progress=False)
+    run = train_probe("ur5", "smoke", device="cpu", steps=20, progress=False)
     assert run == probe_dir("ur5", "smoke") == tmp_path / "models" / "ur5-smoke-w48"
+    with pytest.raises(ValueError, match="stopped at step 20 of 40"):
+        run_width_probe("ur5", "smoke", progress=False)
+    _git(tmp_path, "add", "models")
+    _git(tmp_path, "commit", "-q", "-m", "probe, first leg")
+    train_probe("ur5", "smoke", device="cpu", progress=False)
     meta = json.loads((run / "meta.json").read_text())
     assert meta["model_config"]["width"] == 48 and meta["steps"] == WIDTH_PROBES["smoke"].steps
 
     res = run_width_probe("ur5", "smoke", progress=False)
     assert json.loads((tmp_path / "results" / "smoke" / "ur5" / "width_probe.json").read_text()) == res
     p = res["params"]
+    assert p["probe_steps"] == [20, 40] and p["base_steps"] == [40]  # the probe's own commits, not the run's
+    assert p["probe_commits"][0] is not None and p["probe_commits"][1] is None
+    assert p["probe_sha256"][1] == meta["ema_sha256"]
     assert p["probe_parameters"] > p["base_parameters"] and p["study_parameters"] == json.loads(json.dumps(FAST))
-    assert p["probe_compute"] == p["probe_parameters"] * p["probe_steps"]
-    direct = run_history_study("ur5", "smoke", checkpoints=[Checkpoint(meta["steps"], None, run / "ema.pt",
-                                                                       meta["ema_sha256"], None)],
-                               study_parameters=FAST, reuse_results=False, write=False, progress=False)
+    assert p["probe_compute"] == [p["probe_parameters"] * s for s in p["probe_steps"]]
+    cks = committed_checkpoints("ur5", "smoke", folder=run)
+    direct = run_history_study("ur5", "smoke", checkpoints=cks, study_parameters=FAST, reuse_results=False,
+                               write=False, progress=False)
     for row in res["ratios"]:
         match = [r for r in direct["ratios"] if (r["section"], r["family"], r["metric"]) ==
                  (row["section"], row["family"], row["metric"])]
-        assert row["probe"] == match[0]["ratio"][0] and len(row["base"]) == len(p["base_steps"]) == 1
+        assert row["probe"] == match[0]["ratio"] and len(row["probe"]) == 2 and len(row["base"]) == 1
     for fam, e in res["intrinsic_dim"].items():
-        assert e["exact_targets"]["probe"] == direct["intrinsic_dim"][fam]["exact_targets"][0]
-    assert res["verdicts"]["probe"] == direct["verdicts"][0]
+        assert e["exact_targets"]["probe"] == direct["intrinsic_dim"][fam]["exact_targets"]
+    assert res["verdicts"]["probe"] == direct["verdicts"]
 
     import matplotlib
 
@@ -65,7 +83,7 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     from ikgeo import plots
 
     fig = plots.width_probe(res)
-    assert len(fig.axes) >= 3 and "48-wide probe" in fig._suptitle.get_text()
+    assert len(fig.axes) >= 3 and "48-wide probe at steps 20, 40" in fig._suptitle.get_text()
 
 
 def test_width_probe_cli_help_and_bad_robot(capsys):

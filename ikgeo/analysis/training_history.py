@@ -80,10 +80,11 @@ def _git(repo: Path, *args: str, binary: bool = False):
     return out.stdout if binary else out.stdout.decode()
 
 
-def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
-    """Every checkpoint of the current ``models/<robot>-<preset>/`` run in that folder's git history, plus the
-    working tree's, one per step (ascending). Raises FileNotFoundError without a current checkpoint; outside a
-    git repository (a copy without history) warns and returns the current checkpoint alone."""
+def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) -> list[Checkpoint]:
+    """Every checkpoint of the current ``models/<robot>-<preset>/`` run (or of the run in ``folder``, e.g. a
+    width probe's) in that folder's git history, plus the working tree's, one per step (ascending). Raises
+    FileNotFoundError without a current checkpoint; outside a git repository (a copy without history) warns and
+    returns the current checkpoint alone."""
     from ikgeo.data import cache_dir
     from ikgeo.diffusion.train import model_dir
     from ikgeo.presets import get_preset
@@ -91,7 +92,7 @@ def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
 
     robot = load_robot(robot).name if isinstance(robot, str) else robot.name
     preset = get_preset(preset)
-    folder = model_dir(robot, preset.name)
+    folder = model_dir(robot, preset.name) if folder is None else Path(folder)
     meta_file = folder / "meta.json"
     if not meta_file.exists():
         raise FileNotFoundError(f"no checkpoint at {folder}; train it with: "
@@ -108,7 +109,7 @@ def committed_checkpoints(robot: str, preset="cpu") -> list[Checkpoint]:
                       "ones live in the project's git history; in a shallow clone run `git fetch --unshallow`)",
                       stacklevel=2)
         return list(found.values())
-    cache = cache_dir() / "history" / f"{robot}-{preset.name}"
+    cache = cache_dir() / "history" / folder.name
     for commit in commits:
         try:
             meta = json.loads(_git(top, "show", f"{commit}:{rel}/meta.json"))
