@@ -216,8 +216,19 @@ def interp_gap(result: dict):
     return fig
 
 
+def _equal_scale(ax, points: np.ndarray, min_half: float = 0.15) -> None:
+    """One scale on all three axes of a 3-D ``ax`` around ``points`` (..., 3) m, at least ``min_half`` m either
+    side of their centre, so that a path which keeps to a line, a plane or a point is drawn as one (autoscaled
+    axes stretch millimetre deviations to the panel's size)."""
+    flat = points.reshape(-1, 3)
+    mid, half = (flat.max(0) + flat.min(0)) / 2, max((flat.max(0) - flat.min(0)).max() / 2, min_half)
+    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), mid):
+        setter(c - half, c + half)
+
+
 def interp_paths(result: dict):
-    """Figure fig:interp-grid-all (one robot's row): end-effector positions along five decoded paths."""
+    """Figure fig:interp-grid-all (one robot's row): end-effector positions along five decoded paths, at equal
+    scale on the three axes."""
     robot = result["params"]["robot"]
     base = np.array(matplotlib.colors.to_rgb(robot_colour(robot)))
     fig = plt.figure(figsize=(11, 2.0))
@@ -229,6 +240,7 @@ def interp_paths(result: dict):
         for path in P:
             rgba = np.c_[np.tile(base, (A, 1)), alpha]
             ax.scatter(path[:, 0], path[:, 1], path[:, 2], c=rgba, s=6, depthshade=False)
+        _equal_scale(ax, P)
         ax.set_title(FAMILIES[fam].label, fontsize=8)
         ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
     fig.suptitle(f"{ROBOTS[robot].label}: end-effector positions along decoded paths (opaque α = 0 → faint α = 1)",
@@ -673,9 +685,7 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
     rgba = np.c_[np.tile(matplotlib.colors.to_rgb(robot_colour(robot)), (A, 1)), np.linspace(1.0, 0.1, A)]
     for path in P:
         ax.scatter(path[:, 0], path[:, 1], path[:, 2], c=rgba, s=7, depthshade=False)
-    mid, half = (P.max((0, 1)) + P.min((0, 1))) / 2, (P.max((0, 1)) - P.min((0, 1))).max() / 2
-    for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), mid):  # equal scale: a line looks like one
-        setter(c - half, c + half)
+    _equal_scale(ax, P)
     ax.set_xlabel("x", labelpad=-12), ax.set_ylabel("y", labelpad=-12), ax.set_zlabel("z", labelpad=-12)
     ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
     ax.set_title(f"(c) {ROBOTS[robot].label}, {FAMILIES[family].label}: decoded latent lines\n"
