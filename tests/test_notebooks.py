@@ -97,7 +97,7 @@ def test_summary_page_reads_the_sections_results(smoke_env):
     assert res["robots"] == ["ur5"] and {v["section"] for v in res["verdicts"]} == {
         "intrinsic_dim", "interpolation", "samples", "size_ablation"}
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == 2  # the error ratios and both-arm Figure 2 (here one arm)
+    assert pngs == 3  # the two tests at a glance (Figure 1's stand-in), the error ratios, Figure 2 (here one arm)
 
 
 def test_bad_parameter_fails_in_first_cell(smoke_env):

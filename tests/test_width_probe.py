@@ -23,7 +23,8 @@ def test_probe_schedule_is_the_cpu_schedule_up_to_a_cycle_end():
     assert cfg.steps == WIDTH_PROBES["cpu"].steps in [s for s, _ in base.restarts] + [base.steps]
     assert cfg.restarts == tuple(r for r in base.restarts if r[0] < cfg.steps)
     assert all(cfg.lr_at(s) == base.lr_at(s) for s in range(0, cfg.steps, 7))
-    assert cfg.lr_at(cfg.steps - 1) < 0.06 * cfg.lr_at(cfg.steps - 20_000)  # it decays to the end of its cycle
+    peak = cfg.restarts[-1][1] if cfg.restarts else cfg.lr
+    assert cfg.lr_at(cfg.steps - 1) < 0.06 * peak  # it decays to the end of its last cycle
     assert WIDTH_PROBES["cpu"].model.width > get_preset("cpu").model.width
     with pytest.raises(ValueError, match="preset must be one with a width probe"):
         probe_train_config("paper")
