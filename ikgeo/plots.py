@@ -566,11 +566,11 @@ def training_history(result: dict, factor: float = 2.0):
 
 
 def _probe_steps(ax, xs, steps):
-    """Dotted verticals at the probe's checkpoints, each labelled with its step at the top of ``ax``."""
+    """Dotted verticals at the probe's checkpoints, each labelled with its step just above ``ax``."""
     for x, s in zip(xs, steps):
         ax.axvline(x, color="0.55", lw=0.7, ls=":")
-        ax.text(x, 0.985, f"probe {s // 1000}k", transform=ax.get_xaxis_transform(), fontsize=6, ha="center",
-                va="top", color="0.35")
+        ax.text(x, 1.01, f"probe {s // 1000}k", transform=ax.get_xaxis_transform(), fontsize=6, ha="center",
+                va="bottom", color="0.35")
 
 
 def width_probe(probe: dict, factor: float = 2.0):
@@ -610,7 +610,7 @@ def width_probe(probe: dict, factor: float = 2.0):
             ax.text(x, low * 1.04, f"{s // 1000}k", fontsize=6, ha="center", va="bottom", color="0.35")
         ax.set_xlabel("parameters × training steps [×10⁹]")
         ax.set_ylabel("this run ÷ paper (median error)")
-        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9)
+        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9, pad=10)
     ax = axes[2]
     for fam in FAMILY_NAMES:
         e = probe["intrinsic_dim"][fam]
@@ -625,7 +625,7 @@ def width_probe(probe: dict, factor: float = 2.0):
     ax.set_ylim(-0.03, 1.03)
     ax.set_xlabel("parameters × training steps [×10⁹]")
     ax.set_ylabel("targets with Score-SVD† = n − k")
-    ax.set_title("intrinsic dimension", fontsize=9)
+    ax.set_title("intrinsic dimension", fontsize=9, pad=10)
     _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
     fig.suptitle(f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide probe at "
                  f"step{'s' if len(p['probe_steps']) > 1 else ''} " + ", ".join(f"{s:,}" for s in p["probe_steps"])
