@@ -640,6 +640,11 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
     robot in ``id_results`` (``intrinsic_dim.json`` dicts); (b) the mean score spectrum of ``family`` for each of
     them (σ_i / σ_1), with the Score-SVD† gap; (c) the end-effector positions along the decoded linear paths of
     ``family`` in ``interp_result`` (one robot's ``interpolation.json``), opaque at α = 0 to faint at α = 1."""
+    from ikgeo._checks import check_choice
+
+    check_choice(family, FAMILY_NAMES, "family")
+    if not FAMILIES[family].position_axes:
+        raise ValueError(f"family must constrain the position (panel c draws positions), got {family!r}")
     fig = plt.figure(figsize=(9.6, 3.1))
     ax = fig.add_subplot(1, 3, 1)
     top = 0

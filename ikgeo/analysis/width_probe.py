@@ -69,8 +69,7 @@ def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto
     probe = _probe(preset)
     name = robot if isinstance(robot, str) else robot.name
     return train(robot, preset, resume=resume, device=device, steps=steps, out_dir=probe_dir(name, preset),
-                 progress=progress,
-                 model_config=probe.model, train_config=probe_train_config(preset),
+                 progress=progress, model_config=probe.model, train_config=probe_train_config(preset),
                  identity_extra={"width_probe": asdict(probe.model)})
 
 
