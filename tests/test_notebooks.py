@@ -30,6 +30,10 @@ def smoke_env(tmp_path_factory):
 @pytest.mark.parametrize("section", list(book.SECTIONS))
 def test_notebook_executes_at_smoke(smoke_env, section):
     params = SMOKE_PARAMETERS[section]
+    id_file = smoke_env / "results" / "smoke" / "ur5" / "intrinsic_dim.json"
+    if section == "interpolation" and not id_file.exists():  # its Figure 2 reads the ID results (when run alone)
+        book.execute(["intrinsic_dimension"], ["ur5"], "smoke", parameters=SMOKE_PARAMETERS["intrinsic_dimension"],
+                     out_dir=smoke_env / "book", progress=False)
     paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
     nb = nbformat.read(paths[0], as_version=4)
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
