@@ -304,7 +304,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "the history pages measure each checkpoint (same seed and study parameters) and set it beside "
                     "results/<preset>/<robot>/training_history.json (run `history` first). Writes "
                     "results/<preset>/<robot>/width_probe.json. At cpu: a 4.16M-parameter network, about 85 minutes "
-                    "on two threads for the first 60,000 steps and 55 for the next 40,000, then about 12 minutes "
+                    "on two threads for the first 60,000 steps and 52 for the next 40,000, then 10 to 12 minutes "
                     "to measure each new cycle end.")
     wp.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
     wp.add_argument("--preset", choices=sorted(__import__("ikgeo.presets").presets.WIDTH_PROBES), default="cpu",

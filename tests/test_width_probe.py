@@ -7,6 +7,7 @@ import pytest
 
 from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
 from ikgeo.analysis.width_probe import (
+    at_work,
     probe_dir,
     probe_train_config,
     run_width_probe,
@@ -96,3 +97,9 @@ def test_width_probe_cli_help_and_bad_robot(capsys):
     with pytest.raises(SystemExit):
         main(["width-probe", "--robot", "kuka"])
     assert "invalid choice: 'kuka'" in capsys.readouterr().err
+
+
+def test_at_work_interpolates_log_log_between_checkpoints():
+    # a power law ratio = 4 (w/100)^-0.5 is a straight line on log-log axes: read off exactly between its points
+    assert at_work(400, [100, 1600], [4.0, 1.0]) == pytest.approx(2.0)
+    assert at_work(400, [100, 1600], [0, 8], log_values=False) == pytest.approx(4.0)  # counts: linear in log work

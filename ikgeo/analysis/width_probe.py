@@ -29,7 +29,9 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-__all__ = ["probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
+import numpy as np
+
+__all__ = ["at_work", "probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
 
 
 def _probe(preset):
@@ -38,6 +40,15 @@ def _probe(preset):
     if preset.name not in WIDTH_PROBES:
         raise ValueError(f"preset must be one with a width probe: {sorted(WIDTH_PROBES)}, got {preset.name!r}")
     return WIDTH_PROBES[preset.name]
+
+
+def at_work(work: float, base_compute, values, log_values: bool = True) -> float:
+    """The run's ``values`` (one per checkpoint, at training work ``base_compute``) read off at training work
+    ``work``: interpolated in log(work), and in log(value) too when ``log_values`` (error ratios; counts: False)."""
+    x = np.log(np.asarray(base_compute, dtype=float))
+    y = np.asarray(values, dtype=float)
+    out = np.interp(np.log(work), x, np.log(y) if log_values else y)
+    return float(np.exp(out) if log_values else out)
 
 
 def probe_dir(robot: str, preset="cpu") -> Path:
