@@ -286,7 +286,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
                     "the final one: samples.json, the ID study and the interpolation study, then the summary "
                     "page's tests. Writes results/<preset>/<robot>/training_history.json. About 15 minutes per "
-                    "checkpoint and robot at cpu on one core, cached after the first run. Outside a git clone only "
+                    "checkpoint and robot at cpu on one core; each checkpoint's results are kept in "
+                    "results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) and read back, so only "
+                    "checkpoints not yet measured by the current code are measured. Outside a git clone only "
                     "the current checkpoint is measured.")
     hi.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
     hi.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which run (default: cpu)")

@@ -20,7 +20,7 @@ def write_json(path: Path, payload, indent: int = 1) -> Path:
     """Write ``payload`` as JSON to ``path`` atomically (temp file + rename): never a half-written file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name("." + path.name + ".tmp")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # per process: two writers never share a temp file
     tmp.write_text(json.dumps(payload, indent=indent) + "\n")
     os.replace(tmp, path)
     return path

@@ -132,23 +132,52 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
                 write_results("smoke", "ur5", name, res)
 
 
-def test_reused_final_results_are_cached_for_later_runs(run_with_history, monkeypatch):
-    """Results read from the sections' files for the final checkpoint are also stored under that checkpoint's
-    cache key, so a history taken after the run is extended does not measure this step again."""
+def test_reused_final_results_are_kept_for_later_runs(run_with_history, monkeypatch):
+    """Results read from the sections' files for the final checkpoint are also kept as that checkpoint's results
+    file, so a history taken after the run is extended does not measure this step again."""
     from ikgeo.analysis import training_history as th
-    from ikgeo.data import cache_dir
 
     final = committed_checkpoints("ur5", "smoke")[-1]
     measured = run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False,
                                  write=False)
-    fast = json.loads((cache_dir() / "history" / "ur5-smoke" / f"results-{th._study_key(final, 0, FAST)}.json")
-                      .read_text())
+    fast_file = th.stored_results_file("ur5", "smoke", final, th._study_key(final, 0, FAST), 0, FAST)
+    assert fast_file.name.startswith("results-")  # a non-default study: in the cache, not among the results
+    fast = th._read_stored(fast_file, th._study_key(final, 0, FAST))
     monkeypatch.setattr(th, "_reuse", lambda *a, **k: fast)  # as if the pages had written these results
-    cached = cache_dir() / "history" / "ur5-smoke" / f"results-{th._study_key(final, 0, {})}.json"
-    assert not cached.exists()
+    kept = th.stored_results_file("ur5", "smoke", final, th._study_key(final, 0, {}))
+    assert kept.parent == run_with_history[0] / "results" / "smoke" / "ur5" / "history" and not kept.exists()
     reused = run_history_study("ur5", "smoke", checkpoints=[final], progress=False, write=False)
-    assert json.loads(cached.read_text()) == fast
+    assert th._read_stored(kept, th._study_key(final, 0, {})) == fast
+    assert json.loads(kept.read_text())["step"] == 40
     assert reused["samples"] == measured["samples"]
+
+
+def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_path, monkeypatch):
+    """With every checkpoint's results file in place, a clone with an empty cache measures nothing; a file
+    measured under another study key (other source, data version or checkpoint) is measured again."""
+    from ikgeo.analysis import training_history as th
+    from ikgeo.diffusion import evaluate
+
+    monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
+    monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
+    cks = committed_checkpoints("ur5", "smoke")
+    fast_key = th._study_key(cks[-1], 0, FAST)
+    run_history_study("ur5", "smoke", checkpoints=cks[-1:], study_parameters=FAST, progress=False, write=False)
+    fast = th._read_stored(th.stored_results_file("ur5", "smoke", cks[-1], fast_key, 0, FAST), fast_key)
+    for ck in cks:  # as a clone holds them: one results file per checkpoint (the fast study's stand in for them)
+        th._write_stored(th.stored_results_file("ur5", "smoke", ck, th._study_key(ck, 0, {})),
+                         th._study_key(ck, 0, {}), ck, fast)
+
+    def no_measuring(*a, **k):
+        raise AssertionError("measured a checkpoint whose results were kept")
+
+    monkeypatch.setattr(evaluate, "samples_report", no_measuring)
+    res = run_history_study("ur5", "smoke", progress=False, write=False)
+    assert res["params"]["steps"] == [20, 40]
+    first = th.stored_results_file("ur5", "smoke", cks[0], th._study_key(cks[0], 0, {}))
+    th._write_stored(first, "another-study-key", cks[0], fast)
+    with pytest.raises(AssertionError, match="measured a checkpoint"):
+        run_history_study("ur5", "smoke", progress=False, write=False)
 
 
 def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):
@@ -179,3 +208,37 @@ def test_cli_history_help_and_bad_values(capsys):
     with pytest.raises(SystemExit) as exit_:
         cli.main(["history", "--robot", "kuka"])
     assert exit_.value.code == 2 and "invalid choice: 'kuka'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
+    """The kept results files in results/cpu/<robot>/history/ (from which a fresh clone builds the history instead
+    of measuring) belong to checkpoints of the committed training_history.json or width_probe.json, the final
+    checkpoint's among them, and the history's numbers are those of the files."""
+    from ikgeo.paths import REPO, read_results, results_dir
+
+    monkeypatch.setenv("IKGEO_RESULTS", str(REPO / "results"))  # the committed files, whatever a fixture set
+    hist = read_results("cpu", robot, "training_history")
+    probe = read_results("cpu", robot, "width_probe") or {"params": {"probe_steps": [], "probe_sha256": []}}
+    index = {(s, h): i for i, (s, h) in enumerate(zip(hist["params"]["steps"], hist["params"]["sha256"]))}
+    probe_cks = set(zip(probe["params"]["probe_steps"], probe["params"]["probe_sha256"]))
+    files = sorted((results_dir("cpu", robot) / "history").glob("*.json"))
+    final = f"{hist['params']['steps'][-1]:07d}-{hist['params']['sha256'][-1][:12]}.json"
+    assert final in [f.name for f in files]
+    for f in files:
+        kept = json.loads(f.read_text())
+        assert f.name == f"{kept['step']:07d}-{kept['sha256'][:12]}.json"
+        ck = (kept["step"], kept["sha256"])
+        assert ck in index or ck in probe_cks, f"{f.name} is no checkpoint of the history or the width probe"
+        if ck not in index:
+            continue
+        i = index[ck]
+        for fam, e in hist["samples"].items():
+            assert [e["pos_mm"][i], e["orn_deg"][i]] == [kept["samples"]["families"][fam][m]
+                                                         for m in ("pos_mm", "orn_deg")]
+        for fam, e in hist["intrinsic_dim"].items():
+            assert e["score_svd_dagger"][i] == kept["intrinsic_dim"]["families"][fam]["score_svd_dagger"]
+            assert e["exact_fraction"][i] == kept["intrinsic_dim"]["families"][fam]["exact_fraction"]
+        for fam, e in hist["interpolation"].items():
+            assert e["t_bar"][i] == kept["interpolation"]["families"][fam]["t_bar"]
+            assert e["tau_med"][i] == kept["interpolation"]["families"][fam]["tau_med"]

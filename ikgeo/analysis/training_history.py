@@ -7,10 +7,15 @@ learning trajectory. :func:`committed_checkpoints` reads the ``ema.pt`` of every
 the same run (robot, preset, data key, model size) as the current one, checks its sha256 against that
 ``meta.json``, and caches it under ``$IKGEO_CACHE/history``. :func:`run_history_study` then runs, on each of
 them, the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation
-study (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Each
-checkpoint's three results are cached beside it, keyed by its sha256, the parameters and the studies' source
-(about 15 minutes per checkpoint and arm at ``cpu`` on one core; a rerun reads them back). The final
-checkpoint's results, read from the sections' results files when they match, are cached the same way, so a
+study (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring
+takes about 15 minutes per checkpoint and arm at ``cpu`` on one core, so each checkpoint's three results are
+kept, with the study key they were measured under (its sha256, the seed and parameters, the data version and the
+studies' source): at the default study they are committed, one file per checkpoint, under
+``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_key``, ``step``, ``sha256``,
+``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write them); at any
+other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). A later history,
+on this machine or a fresh clone, reads them back and measures only checkpoints whose key differs. The final
+checkpoint's results, read from the sections' results files when they match, are kept the same way, so a
 history taken after the run is extended measures only the new checkpoint.
 
 Keys:
@@ -58,7 +63,7 @@ from ikgeo.analysis.scorecard import (
 )
 from ikgeo.constraints import FAMILY_NAMES
 
-__all__ = ["HORIZON", "Checkpoint", "committed_checkpoints", "extrapolate", "run_history_study"]
+__all__ = ["HORIZON", "Checkpoint", "committed_checkpoints", "extrapolate", "run_history_study", "stored_results_file"]
 
 _SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
 
@@ -127,7 +132,7 @@ def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) 
             if hashlib.sha256(blob).hexdigest() != meta["ema_sha256"]:
                 raise RuntimeError(f"ema.pt of commit {commit[:10]} does not match the sha256 in its meta.json")
             path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name("." + path.name + ".tmp")
+            tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # two processes may extract the same one
             tmp.write_bytes(blob)
             os.replace(tmp, path)
         found[step] = Checkpoint(step, commit, path, meta["ema_sha256"], meta.get("wall_seconds"))
@@ -204,6 +209,37 @@ def _study_key(ck: Checkpoint, seed: int, kw: dict) -> str:
     return key.hexdigest()[:16]
 
 
+def stored_results_file(robot: str, preset: str, ck: Checkpoint, key: str, seed: int = 0,
+                        study_parameters: dict | None = None) -> Path:
+    """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
+    are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
+    fresh clone does not measure the earlier checkpoints again (≈ 15 min each); any other study's go to the cache,
+    ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
+    from ikgeo.data import cache_dir
+    from ikgeo.paths import results_dir
+
+    if seed == 0 and not study_parameters:
+        return results_dir(preset, robot) / "history" / f"{ck.step:07d}-{ck.sha256[:12]}.json"
+    return cache_dir() / "history" / f"{robot}-{preset}" / f"results-{key}.json"
+
+
+def _read_stored(path: Path, key: str) -> dict | None:
+    """The three results kept at ``path`` when they were measured under study key ``key`` (else None: the
+    checkpoint, parameters, data version or the studies' source differ, so they must be measured again)."""
+    if not path.exists():
+        return None
+    kept = json.loads(path.read_text())
+    if kept.get("study_key") != key:
+        return None
+    return {name: kept[name] for name in ("samples", "intrinsic_dim", "interpolation")}
+
+
+def _write_stored(path: Path, key: str, ck: Checkpoint, res: dict) -> None:
+    from ikgeo.paths import write_json
+
+    write_json(path, {"study_key": key, "step": ck.step, "sha256": ck.sha256, **res})
+
+
 def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None = None, seed: int = 0,
                       study_parameters: dict | None = None, reuse_results: bool = True, write: bool = True,
                       progress: bool = True) -> dict:
@@ -217,10 +253,8 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
 
     from ikgeo.analysis.id_study import run_id_study
     from ikgeo.analysis.interp_study import run_interpolation_study
-    from ikgeo.data import cache_dir
     from ikgeo.diffusion import load_model
     from ikgeo.diffusion.evaluate import samples_report
-    from ikgeo.paths import write_json
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
@@ -236,23 +270,28 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
         raise ValueError(f"study_parameters keys must be among 'samples', 'intrinsic_dim', 'interpolation', "
                          f"got {sorted(unknown)}")
     per_step = []
-    for ck in tqdm(cks, desc=f"history {robot.name}", disable=not progress):
+    bar = tqdm(cks, desc=f"history {robot.name}", disable=not progress)
+    for ck in bar:
+        bar.set_postfix_str(f"step {ck.step}")
         tm = load_model(robot.name, preset, path=ck.path)
-        reuse = reuse_results and ck.commit is None and not kw
-        res = _reuse(preset, robot.name, tm.step, seed) if reuse else None
-        cached = cache_dir() / "history" / f"{robot.name}-{preset.name}" / f"results-{_study_key(ck, seed, kw)}.json"
-        if res is not None and not cached.exists():  # so that once the run is extended, this step is not re-measured
-            write_json(cached, res)
-        if res is None and cached.exists():
-            res = json.loads(cached.read_text())
-        if res is None:
-            res = {"samples": samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {})),
-                   "intrinsic_dim": run_id_study(robot, preset, seed=seed, model=tm, write=False, progress=False,
-                                                 **kw.get("intrinsic_dim", {})),
-                   "interpolation": run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
-                                                            progress=False, **kw.get("interpolation", {}))}
-            write_json(cached, res)
-            res = json.loads(cached.read_text())  # as a later run reads it back (tuples become lists)
+        key = _study_key(ck, seed, kw)
+        store = stored_results_file(robot.name, preset.name, ck, key, seed, kw)
+        res = _read_stored(store, key)
+        if res is None and reuse_results and ck.commit is None and not kw:
+            res = _reuse(preset, robot.name, tm.step, seed)
+            if res is not None:  # so that once the run is extended, this step is not re-measured
+                _write_stored(store, key, ck, res)
+        if res is None:  # ≈ 15 min at cpu: say which study runs, so a long wait is not a silent one
+            bar.set_postfix_str(f"step {ck.step}: samples")
+            res = {"samples": samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))}
+            bar.set_postfix_str(f"step {ck.step}: intrinsic dimension")
+            res["intrinsic_dim"] = run_id_study(robot, preset, seed=seed, model=tm, write=False, progress=False,
+                                                **kw.get("intrinsic_dim", {}))
+            bar.set_postfix_str(f"step {ck.step}: interpolation")
+            res["interpolation"] = run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
+                                                           progress=False, **kw.get("interpolation", {}))
+            _write_stored(store, key, ck, res)
+            res = _read_stored(store, key)  # as a later run reads it back (tuples become lists)
         per_step.append(res)
     steps = [ck.step for ck in cks]
     id_params = per_step[-1]["intrinsic_dim"]["params"]
