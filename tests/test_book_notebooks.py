@@ -19,8 +19,8 @@ CI_PAGES = ["dataset_ur5.ipynb", "dataset_panda.ipynb", "diffusion_ur5.ipynb", "
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
 # results a page reads rather than recomputes (the size ablation's sweep takes about an hour, and its page
-# also sums the other robot's cell times; the training history measures every checkpoint, ≈ 45 min per arm, and the
-# width probe, where one was trained, ≈ 12 min)
+# also sums the other robot's cell times; the training history measures every checkpoint not yet kept in
+# results/<preset>/<robot>/history/, ≈ 27 min each per arm, and the width probe each of its own)
 READS = {"size_ablation": ["size_ablation.json"], "training_history": ["training_history.json", "width_probe.json"]}
 
 

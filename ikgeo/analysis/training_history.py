@@ -8,8 +8,8 @@ the same run (robot, preset, data key, model size) as the current one, checks it
 ``meta.json``, and caches it under ``$IKGEO_CACHE/history``. :func:`run_history_study` then runs, on each of
 them, the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation
 study (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring
-takes about 15 minutes per checkpoint and arm at ``cpu`` on one core, so each checkpoint's three results are
-kept, with the study key they were measured under (its sha256, the seed and parameters, the data version and the
+takes about 27 minutes per checkpoint and arm at ``cpu`` on one core (both arms at once on the 2-core machine),
+so each checkpoint's three results are kept, with the study key they were measured under (its sha256, the seed and parameters, the data version and the
 studies' source): at the default study they are committed, one file per checkpoint, under
 ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_key``, ``step``, ``sha256``,
 ``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write them); at any
@@ -213,8 +213,8 @@ def stored_results_file(robot: str, preset: str, ck: Checkpoint, key: str, seed:
                         study_parameters: dict | None = None) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
     are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
-    fresh clone does not measure the earlier checkpoints again (≈ 15 min each); any other study's go to the cache,
-    ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
+    fresh clone does not measure the earlier checkpoints again (≈ 27 min each at ``cpu``); any other study's go
+    to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
     from ikgeo.data import cache_dir
     from ikgeo.paths import results_dir
 
@@ -281,7 +281,7 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
             res = _reuse(preset, robot.name, tm.step, seed)
             if res is not None:  # so that once the run is extended, this step is not re-measured
                 _write_stored(store, key, ck, res)
-        if res is None:  # ≈ 15 min at cpu: say which study runs, so a long wait is not a silent one
+        if res is None:  # ≈ 27 min at cpu: say which study runs, so a long wait is not a silent one
             bar.set_postfix_str(f"step {ck.step}: samples")
             res = {"samples": samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))}
             bar.set_postfix_str(f"step {ck.step}: intrinsic dimension")
