@@ -286,10 +286,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
                     "the final one: samples.json, the ID study and the interpolation study, then the summary "
                     "page's tests. Writes results/<preset>/<robot>/training_history.json. About 27 minutes per "
-                    "checkpoint and robot at cpu on one core (both robots at once on two); each checkpoint's results are kept in "
-                    "results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) and read back, so only "
-                    "checkpoints not yet measured by the current code are measured. Outside a git clone only "
-                    "the current checkpoint is measured.")
+                    "checkpoint and robot at cpu on one core (both robots at once on two); each checkpoint's "
+                    "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) and "
+                    "read back, so only checkpoints not yet measured by the current code are measured. Outside a "
+                    "git clone only the current checkpoint is measured.")
     hi.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
     hi.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which run (default: cpu)")
     hi.add_argument("--seed", type=int, default=0, help="seed of the three studies (default 0)")

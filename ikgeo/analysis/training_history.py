@@ -5,17 +5,17 @@ The ``cpu`` runs were trained in cosine cycles, and the checkpoint reached at th
 under ``models/<robot>-<preset>/`` before the next cycle began, so the git history of that folder holds the run's
 learning trajectory. :func:`committed_checkpoints` reads the ``ema.pt`` of every commit whose ``meta.json`` names
 the same run (robot, preset, data key, model size) as the current one, checks its sha256 against that
-``meta.json``, and caches it under ``$IKGEO_CACHE/history``. :func:`run_history_study` then runs, on each of
-them, the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation
-study (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring
-takes about 27 minutes per checkpoint and arm at ``cpu`` on one core (both arms at once on the 2-core machine),
-so each checkpoint's three results are kept, with the study key they were measured under (its sha256, the seed and parameters, the data version and the
-studies' source): at the default study they are committed, one file per checkpoint, under
-``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_key``, ``step``, ``sha256``,
-``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write them); at any
-other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). A later history,
-on this machine or a fresh clone, reads them back and measures only checkpoints whose key differs. The final
-checkpoint's results, read from the sections' results files when they match, are kept the same way, so a
+``meta.json``, and caches it under ``$IKGEO_CACHE/history``. :func:`run_history_study` then runs, on each of them,
+the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation study
+(``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring takes about 27
+minutes per checkpoint and arm at ``cpu`` on one core (both arms at once on the 2-core machine), so each
+checkpoint's three results are kept, with the study key they were measured under (its sha256, the seed and
+parameters, the data version and the studies' source): at the default study they are committed, one file per
+checkpoint, under ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_key``, ``step``,
+``sha256``, ``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write
+them); at any other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). A later
+history, on this machine or a fresh clone, reads them back and measures only checkpoints whose key differs. The
+final checkpoint's results, read from the sections' results files when they match, are kept the same way, so a
 history taken after the run is extended measures only the new checkpoint.
 
 Keys:
