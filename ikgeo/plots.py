@@ -52,6 +52,20 @@ def shades(robot: str, count: int) -> list:
     return [tuple(1 - (1 - base) * f) for f in np.linspace(0.35, 1.0, count)]
 
 
+def _family_styles(robot: str) -> tuple[dict, dict]:
+    """Each family's colour (the robot's shades, one per codimension k, darker with k) and marker, as every
+    per-family figure draws them: ``({family: colour}, {family: marker})``."""
+    ks = sorted({FAMILIES[f].k for f in FAMILY_NAMES})
+    by_k = dict(zip(ks, shades(robot, len(ks))))
+    return {f: by_k[FAMILIES[f].k] for f in FAMILY_NAMES}, dict(zip(FAMILY_NAMES, "osD^vP*"))
+
+
+def _ratio_band(ax, factor: float) -> None:
+    """The shaded band of ratios ≤ ``factor`` (this run ÷ paper) and its dashed edge, on a ratio-vs-step panel."""
+    ax.axhspan(1e-3, factor, color="0.93", zorder=0)
+    ax.axhline(factor, color="0.4", lw=0.9, ls="--")
+
+
 def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10", "pca90")):
     """Figure fig:id_estimation for one robot: per-family medians with 95 % bootstrap CIs."""
     robot = result["params"]["robot"]
@@ -335,16 +349,14 @@ def size_sweep(result: dict):
     """Figure fig:size-sweep (one robot's row): per-family error against N, shade by codimension, SE(3) dashed."""
     robot = result["params"]["robot"]
     fams = result["families"]
-    ks = sorted({e["k"] for e in fams.values()})
-    cols = dict(zip(ks, shades(robot, len(ks))))
-    markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
+    cols, markers = _family_styles(robot)
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 2.8))
     for ax, metric in zip(axes, ("pos_mm", "orn_deg")):
         for fam, e in fams.items():
             v = np.array([np.nan if x is None else x for x in e[metric]], dtype=float)
             if np.isnan(v).all():
                 continue
-            ax.plot(e["sizes"], v, marker=markers[fam], ms=3.5, lw=1.2, color=cols[e["k"]],
+            ax.plot(e["sizes"], v, marker=markers[fam], ms=3.5, lw=1.2, color=cols[fam],
                     ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={e['k']})")
         sizes = result["params"]["sizes"]
         ax.set_xscale("log")
@@ -365,9 +377,7 @@ def learning_curves(result: dict, paper: dict):
     right edge (``paper``: family -> {pos_mm, orn_deg})."""
     robot = result["params"]["robot"]
     fams, curve = result["families"], result["learning_curve"]
-    ks = sorted({e["k"] for e in fams.values()})
-    cols = dict(zip(ks, shades(robot, len(ks))))
-    markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
+    cols, markers = _family_styles(robot)
     steps = np.array(curve["steps"], dtype=float) / 1e3
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 2.8))
     for ax, metric in zip(axes, ("pos_mm", "orn_deg")):
@@ -378,11 +388,11 @@ def learning_curves(result: dict, paper: dict):
                 continue
             drawn = True
             lab = f"{FAMILIES[fam].label} (k={fams[fam]['k']})"
-            ax.plot(steps, v, marker=markers[fam], ms=2.5, lw=1.1, color=cols[fams[fam]["k"]],
+            ax.plot(steps, v, marker=markers[fam], ms=2.5, lw=1.1, color=cols[fam],
                     ls="--" if fam == "se3" else "-", label=lab)
             if paper[fam][metric] is not None:
                 ax.plot([steps[-1] * 1.04], [paper[fam][metric]], marker=markers[fam], ms=5, mfc="none",
-                        color=cols[fams[fam]["k"]], ls="none")
+                        color=cols[fam], ls="none")
         if not drawn:
             ax.text(0.5, 0.5, "no held-out evaluations were logged\n(the preset's eval_every is 0)",
                     ha="center", va="center", transform=ax.transAxes, fontsize=8, color="0.4")
@@ -513,23 +523,20 @@ def training_history(result: dict, factor: float = 2.0):
     where it reaches ``factor``), and the share of targets whose Score-SVD† median equals n − k."""
     robot = result["params"]["robot"]
     steps = np.array(result["params"]["steps"], dtype=float)
-    ks = sorted({FAMILIES[f].k for f in FAMILY_NAMES})
-    cols = dict(zip(ks, shades(robot, len(ks))))
-    markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
+    cols, markers = _family_styles(robot)
     missing = {(r["section"], r["family"], r["metric"]): r for r in result["extrapolation"]}
     goal = [r["steps_to_goal"] for r in missing.values() if r["steps_to_goal"]]
     x_hi = min(max([steps[-1] * 1.3, *goal]), steps[-1] * 30)
     fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
     for ax, section in zip(axes[:2], ("samples", "interpolation")):
-        ax.axhspan(1e-3, factor, color="0.93", zorder=0)
-        ax.axhline(factor, color="0.4", lw=0.9, ls="--")
+        _ratio_band(ax, factor)
         top, low = factor * 1.5, 1.0
         for row in (x for x in result["ratios"] if x["section"] == section):
             fam, metric = row["family"], row["metric"]
             r = np.array([np.nan if v is None else v for v in row["ratio"]], dtype=float)
             top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
             miss = missing.get((section, fam, metric))
-            colour = cols[FAMILIES[fam].k]
+            colour = cols[fam]
             ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
                     color=colour, alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.",
                     label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
@@ -549,7 +556,7 @@ def training_history(result: dict, factor: float = 2.0):
     for fam in FAMILY_NAMES:
         e = result["intrinsic_dim"][fam]
         share = np.array(e["exact_targets"], dtype=float) / e["targets"]
-        ax.plot(steps / 1e3, share, marker=markers[fam], ms=3, lw=1.1, color=cols[FAMILIES[fam].k],
+        ax.plot(steps / 1e3, share, marker=markers[fam], ms=3, lw=1.1, color=cols[fam],
                 ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
     ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
     ax.set_ylim(-0.03, 1.03)
@@ -583,14 +590,11 @@ def width_probe(probe: dict, factor: float = 2.0):
     robot = p["robot"]
     base_x = np.array(p["base_compute"], dtype=float) / 1e9
     probe_x = np.array(p["probe_compute"], dtype=float) / 1e9
-    ks = sorted({FAMILIES[f].k for f in FAMILY_NAMES})
-    cols = dict(zip(ks, shades(robot, len(ks))))
-    markers = dict(zip(FAMILY_NAMES, "osD^vP*"))
+    cols, markers = _family_styles(robot)
     fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
     narrow, wide = p["base_model"]["width"], p["probe_model"]["width"]
     for ax, section in zip(axes[:2], ("samples", "interpolation")):
-        ax.axhspan(1e-3, factor, color="0.93", zorder=0)
-        ax.axhline(factor, color="0.4", lw=0.9, ls="--")
+        _ratio_band(ax, factor)
         top, low = factor * 1.5, 1.0
         for row in (x for x in probe["ratios"] if x["section"] == section):
             fam, metric = row["family"], row["metric"]
@@ -598,7 +602,7 @@ def width_probe(probe: dict, factor: float = 2.0):
             q = np.array([np.nan if v is None else v for v in row["probe"]], dtype=float)
             top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
             miss = r[-1] > factor
-            colour = cols[FAMILIES[fam].k]
+            colour = cols[fam]
             ax.plot(base_x, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7, color=colour,
                     alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.")
             ax.plot(probe_x, q, marker=markers[fam], ms=7 if miss else 5, mfc="none", mew=1.4 if miss else 0.8,
@@ -614,7 +618,7 @@ def width_probe(probe: dict, factor: float = 2.0):
     ax = axes[2]
     for fam in FAMILY_NAMES:
         e = probe["intrinsic_dim"][fam]
-        colour = cols[FAMILIES[fam].k]
+        colour = cols[fam]
         share = np.array(e["exact_targets"]["base"], dtype=float) / e["targets"]
         ax.plot(base_x, share, marker=markers[fam], ms=3, lw=1.1, color=colour, ls="--" if fam == "se3" else "-",
                 label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
