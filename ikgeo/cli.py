@@ -285,7 +285,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Read each checkpoint of models/<robot>-<preset>/ from the git history (the same run: robot, "
                     "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
                     "the final one: samples.json, the ID study and the interpolation study, then the summary "
-                    "page's tests. Writes results/<preset>/<robot>/training_history.json. About 27 minutes per "
+                    "page's tests. Writes results/<preset>/<robot>/training_history.json. About 30 minutes per "
                     "checkpoint and robot at cpu on one core (both robots at once on two); each checkpoint's "
                     "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) and "
                     "read back, so only checkpoints not yet measured by the current code are measured. Outside a "

@@ -20,7 +20,7 @@ CI_PAGES = ["dataset_ur5.ipynb", "dataset_panda.ipynb", "diffusion_ur5.ipynb", "
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
 # results a page reads rather than recomputes (the size ablation's sweep takes about an hour, and its page
 # also sums the other robot's cell times; the training history measures every checkpoint not yet kept in
-# results/<preset>/<robot>/history/, ≈ 27 min each per arm, and the width probe each of its own)
+# results/<preset>/<robot>/history/, ≈ 30 min each per arm, and the width probe's, 51 min each)
 READS = {"size_ablation": ["size_ablation.json"], "training_history": ["training_history.json", "width_probe.json"]}
 
 

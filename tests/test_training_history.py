@@ -213,8 +213,8 @@ def test_cli_history_help_and_bad_values(capsys):
 @pytest.mark.parametrize("robot", ["ur5", "panda"])
 def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
     """The kept results files in results/cpu/<robot>/history/ (from which a fresh clone builds the history instead
-    of measuring) belong to checkpoints of the committed training_history.json or width_probe.json, the final
-    checkpoint's among them, and the history's numbers are those of the files."""
+    of measuring) are one per checkpoint of the committed training_history.json and width_probe.json, none
+    missing and none extra, and the numbers of those two files are the kept files' numbers."""
     from ikgeo.paths import REPO, read_results, results_dir
 
     monkeypatch.setenv("IKGEO_RESULTS", str(REPO / "results"))  # the committed files, whatever a fixture set
@@ -223,14 +223,19 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
     index = {(s, h): i for i, (s, h) in enumerate(zip(hist["params"]["steps"], hist["params"]["sha256"]))}
     probe_cks = set(zip(probe["params"]["probe_steps"], probe["params"]["probe_sha256"]))
     files = sorted((results_dir("cpu", robot) / "history").glob("*.json"))
-    final = f"{hist['params']['steps'][-1]:07d}-{hist['params']['sha256'][-1][:12]}.json"
-    assert final in [f.name for f in files]
+    expected = {f"{s:07d}-{h[:12]}.json" for s, h in [*index, *probe_cks]}
+    assert {f.name for f in files} == expected, "kept results missing (a fresh clone would measure them) or extra"
+    probe_at = {ck: j for j, ck in enumerate(zip(probe["params"]["probe_steps"], probe["params"]["probe_sha256"]))}
     for f in files:
         kept = json.loads(f.read_text())
         assert f.name == f"{kept['step']:07d}-{kept['sha256'][:12]}.json"
         ck = (kept["step"], kept["sha256"])
-        assert ck in index or ck in probe_cks, f"{f.name} is no checkpoint of the history or the width probe"
-        if ck not in index:
+        if ck not in index:  # a width-probe checkpoint: its Score-SVD† medians and exact counts
+            j = probe_at[ck]
+            for fam, e in probe["intrinsic_dim"].items():
+                assert e["score_svd_dagger"]["probe"][j] == kept["intrinsic_dim"]["families"][fam]["score_svd_dagger"]
+                per_target = kept["intrinsic_dim"]["families"][fam]["per_target"]["score_svd_dagger"]
+                assert e["exact_targets"]["probe"][j] == sum(v == e["analytic_id"] for v in per_target)
             continue
         i = index[ck]
         for fam, e in hist["samples"].items():

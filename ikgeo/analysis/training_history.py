@@ -213,7 +213,7 @@ def stored_results_file(robot: str, preset: str, ck: Checkpoint, key: str, seed:
                         study_parameters: dict | None = None) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
     are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
-    fresh clone does not measure the earlier checkpoints again (≈ 27 min each at ``cpu``); any other study's go
+    fresh clone does not measure the earlier checkpoints again (≈ 30 min each at ``cpu``, 51 min for the width probe's); any other study's go
     to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
     from ikgeo.data import cache_dir
     from ikgeo.paths import results_dir
@@ -281,7 +281,7 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
             res = _reuse(preset, robot.name, tm.step, seed)
             if res is not None:  # so that once the run is extended, this step is not re-measured
                 _write_stored(store, key, ck, res)
-        if res is None:  # ≈ 27 min at cpu: say which study runs, so a long wait is not a silent one
+        if res is None:  # ≈ 30 min at cpu: say which study runs, so a long wait is not a silent one
             bar.set_postfix_str(f"step {ck.step}: samples")
             res = {"samples": samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))}
             bar.set_postfix_str(f"step {ck.step}: intrinsic dimension")
