@@ -221,11 +221,10 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
     hist = read_results("cpu", robot, "training_history")
     probe = read_results("cpu", robot, "width_probe") or {"params": {"probe_steps": [], "probe_sha256": []}}
     index = {(s, h): i for i, (s, h) in enumerate(zip(hist["params"]["steps"], hist["params"]["sha256"]))}
-    probe_cks = set(zip(probe["params"]["probe_steps"], probe["params"]["probe_sha256"]))
-    files = sorted((results_dir("cpu", robot) / "history").glob("*.json"))
-    expected = {f"{s:07d}-{h[:12]}.json" for s, h in [*index, *probe_cks]}
-    assert {f.name for f in files} == expected, "kept results missing (a fresh clone would measure them) or extra"
     probe_at = {ck: j for j, ck in enumerate(zip(probe["params"]["probe_steps"], probe["params"]["probe_sha256"]))}
+    files = sorted((results_dir("cpu", robot) / "history").glob("*.json"))
+    expected = {f"{s:07d}-{h[:12]}.json" for s, h in [*index, *probe_at]}
+    assert {f.name for f in files} == expected, "kept results missing (a fresh clone would measure them) or extra"
     for f in files:
         kept = json.loads(f.read_text())
         assert f.name == f"{kept['step']:07d}-{kept['sha256'][:12]}.json"

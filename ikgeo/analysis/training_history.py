@@ -213,8 +213,8 @@ def stored_results_file(robot: str, preset: str, ck: Checkpoint, key: str, seed:
                         study_parameters: dict | None = None) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
     are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
-    fresh clone does not measure the earlier checkpoints again (≈ 30 min each at ``cpu``, 51 min for the width probe's); any other study's go
-    to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
+    fresh clone does not measure the earlier checkpoints again (≈ 30 min each at ``cpu``, 51 min for the width
+    probe's); any other study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
     from ikgeo.data import cache_dir
     from ikgeo.paths import results_dir
 
