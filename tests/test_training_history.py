@@ -8,6 +8,7 @@ import pytest
 
 from ikgeo.analysis.training_history import (
     committed_checkpoints,
+    exact_targets,
     extrapolate,
     run_history_study,
 )
@@ -233,8 +234,7 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
             j = probe_at[ck]
             for fam, e in probe["intrinsic_dim"].items():
                 assert e["score_svd_dagger"]["probe"][j] == kept["intrinsic_dim"]["families"][fam]["score_svd_dagger"]
-                per_target = kept["intrinsic_dim"]["families"][fam]["per_target"]["score_svd_dagger"]
-                assert e["exact_targets"]["probe"][j] == sum(v == e["analytic_id"] for v in per_target)
+                assert e["exact_targets"]["probe"][j] == exact_targets(kept["intrinsic_dim"]["families"][fam])
             continue
         i = index[ck]
         for fam, e in hist["samples"].items():

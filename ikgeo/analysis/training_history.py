@@ -63,7 +63,7 @@ from ikgeo.analysis.scorecard import (
 )
 from ikgeo.constraints import FAMILY_NAMES
 
-__all__ = ["HORIZON", "Checkpoint", "committed_checkpoints", "extrapolate", "run_history_study", "stored_results_file"]
+__all__ = ["HORIZON", "Checkpoint", "committed_checkpoints", "exact_targets", "extrapolate", "run_history_study", "stored_results_file"]
 
 _SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
 
@@ -209,6 +209,12 @@ def _study_key(ck: Checkpoint, seed: int, kw: dict) -> str:
     return key.hexdigest()[:16]
 
 
+def exact_targets(id_family: dict) -> int:
+    """How many targets' median Score-SVD† equals the analytic n − k, in one family's entry of an ID study's
+    ``families`` (``intrinsic_dim.json``)."""
+    return int(sum(v == id_family["analytic_id"] for v in id_family["per_target"]["score_svd_dagger"]))
+
+
 def stored_results_file(robot: str, preset: str, ck: Checkpoint, key: str, seed: int = 0,
                         study_parameters: dict | None = None) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
@@ -310,7 +316,7 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
             "analytic_id": analytic, "score_svd": [e["score_svd"] for e in ids],
             "score_svd_dagger": [e["score_svd_dagger"] for e in ids],
             "exact_fraction": [e["exact_fraction"] for e in ids],
-            "exact_targets": [int(sum(v == analytic for v in e["per_target"]["score_svd_dagger"])) for e in ids],
+            "exact_targets": [exact_targets(e) for e in ids],
             "targets": len(ids[0]["per_target"]["score_svd_dagger"])}
         ins = [r["interpolation"]["families"][fam] for r in per_step]
         out["interpolation"][fam] = {
