@@ -21,8 +21,11 @@ CHROMIUM := /usr/bin/chromium
 $(CHROMIUM):
 	apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 
+# pytest-xdist: one worker per core (TEST_WORKERS=1 runs serially), one torch thread per worker, as
+# `ikgeo run` executes the book's pages; tests that share a module fixture stay on one worker (conftest.py)
+TEST_WORKERS ?= auto
 test: $(STAMP) $(CHROMIUM)
-	$(PY) -m pytest -q
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 book: $(STAMP)
 	$(PY) -m ikgeo data --preset cpu --quiet

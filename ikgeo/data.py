@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
+from filelock import FileLock
 from tqdm.auto import tqdm
 
 from ikgeo._checks import check_choice
@@ -232,12 +233,17 @@ def dedup_greedy(q: np.ndarray, group: np.ndarray, tol: float) -> np.ndarray:
 
     Rows are visited in order; a row is kept iff its ℓ2 distance to every kept earlier row
     of the same group exceeds ``tol``. One KD-tree over all groups (the group index is an
-    extra coordinate, spaced far beyond ``tol``) finds every close pair at once.
+    extra coordinate, spaced far beyond ``tol``) finds each row's nearest other row; only
+    the few rows that have one within ``tol`` can remove or be removed, and their close
+    pairs are then listed exactly (a nearest-neighbour query prunes far better than a pair
+    search over all rows: 4.5 s against 11.0 s on 1.2M rows of the Franka's Line+Orientation).
     """
     if len(q) == 0:
         return np.zeros(0, bool)
     pts = np.concatenate([q, (group.astype(float) * (10.0 * tol + 100.0))[:, None]], axis=1)
-    pairs = cKDTree(pts).query_pairs(tol, output_type="ndarray")
+    nearest, _ = cKDTree(pts).query(pts, k=2, distance_upper_bound=np.nextafter(tol, np.inf))
+    close = np.flatnonzero(nearest[:, 1] <= tol)  # sorted, so pairs stay (earlier, later)
+    pairs = close[cKDTree(pts[close]).query_pairs(tol, output_type="ndarray")] if len(close) else np.zeros((0, 2), int)
     removed = np.zeros(len(q), bool)
     if len(pairs):
         pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
@@ -432,9 +438,23 @@ def build(robot, preset="cpu", split: str = "train", seed: int | None = None, *,
     stem = f"{robot.name}-{split}-{key}"  # presets with the same data part share the file
     npz, manifest = root / f"{stem}.npz", root / f"{stem}.json"
     if use_cache and npz.exists() and manifest.exists():
-        with np.load(npz) as f:
-            return Dataset(robot=robot.name, split=split, **{k: f[k] for k in Dataset.ARRAYS})
+        return _load(npz, robot.name, split)
     _writable_dir(root)
+    # one builder per file: a second process asking for the same dataset (two test workers, two runs) waits
+    # for the first and then reads its file instead of generating it again
+    with FileLock(_writable_dir(cache_dir() / "locks") / f"{stem}.lock"):
+        if use_cache and npz.exists() and manifest.exists():
+            return _load(npz, robot.name, split)
+        return _generate_and_write(robot, preset, split, seed, key, npz, manifest, progress)
+
+
+def _load(npz: Path, robot: str, split: str) -> Dataset:
+    with np.load(npz) as f:
+        return Dataset(robot=robot, split=split, **{k: f[k] for k in Dataset.ARRAYS})
+
+
+def _generate_and_write(robot, preset, split: str, seed: int, key: str, npz: Path, manifest: Path,
+                        progress: bool) -> Dataset:
     ds = _generate(robot, preset, split, seed, progress)
     arrays = {k: getattr(ds, k) for k in Dataset.ARRAYS}
     _atomic_write(npz, lambda tmp: np.savez(open(tmp, "wb"), **arrays))

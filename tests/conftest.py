@@ -3,6 +3,18 @@ import pytest
 
 import ikgeo
 
+# pages whose nbval checks may run on any worker (each builds what it needs; the dataset cache's lock keeps two
+# workers from building the same split twice)
+SPREAD = ("test_book_notebooks.py",)
+
+
+def pytest_collection_modifyitems(items):
+    """Under ``pytest -n N --dist loadgroup`` keep each test module on one worker, so a module-scoped fixture
+    (a trained smoke model, a built book) is made once; the long nbval pages are spread one by one."""
+    for item in items:
+        if item.path.name not in SPREAD:
+            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+
 
 @pytest.fixture(params=["ur5", "panda"])
 def robot(request):

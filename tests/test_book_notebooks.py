@@ -13,8 +13,10 @@ from ikgeo import data
 from ikgeo.paths import REPO
 
 BOOK = REPO / "book" / "results"
-CI_PAGES = ["dataset_ur5.ipynb", "dataset_panda.ipynb", "diffusion_ur5.ipynb", "diffusion_panda.ipynb", "intrinsic_dimension_ur5.ipynb",
-            "intrinsic_dimension_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
+# longest first, and the two pages that need a robot's training split apart, so that two test workers (make
+# test) rarely wait for each other's dataset build
+CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb",
+            "diffusion_ur5.ipynb", "diffusion_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
             "training_history_ur5.ipynb", "training_history_panda.ipynb"]
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}

@@ -121,6 +121,30 @@ def test_deterministic_and_cached(cache):
     assert not any(p.suffix == ".tmp" for p in (cache / "datasets").iterdir())
 
 
+def test_concurrent_builds_generate_once(cache, monkeypatch):
+    """Two builders of one dataset (two test workers, two runs): the second waits for the first's file."""
+    import threading
+    import time
+
+    calls, generate = [], data._generate
+
+    def slow_generate(*args, **kwargs):
+        calls.append(1)
+        time.sleep(0.5)  # long enough for the other thread to reach the lock
+        return generate(*args, **kwargs)
+
+    monkeypatch.setattr(data, "_generate", slow_generate)
+    out = {}
+    threads = [threading.Thread(target=lambda i=i: out.__setitem__(i, data.build("ur5", "smoke", "eval", progress=False)))
+               for i in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(calls) == 1
+    np.testing.assert_array_equal(out[0].q, out[1].q)
+
+
 def test_changed_input_changes_key():
     smoke = get_preset("smoke")
     base = data.dataset_key("ur5", smoke, "train", 0)
