@@ -40,9 +40,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from filelock import FileLock
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
-from filelock import FileLock
 from tqdm.auto import tqdm
 
 from ikgeo._checks import check_choice
