@@ -36,6 +36,7 @@ check-book: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_ik.py
+	$(PY) benchmarks/bench_data.py
 	$(PY) benchmarks/bench_train.py --robot ur5 --preset cpu
 
 clean:

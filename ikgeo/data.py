@@ -236,7 +236,7 @@ def dedup_greedy(q: np.ndarray, group: np.ndarray, tol: float) -> np.ndarray:
     extra coordinate, spaced far beyond ``tol``) finds each row's nearest other row; only
     the few rows that have one within ``tol`` can remove or be removed, and their close
     pairs are then listed exactly (a nearest-neighbour query prunes far better than a pair
-    search over all rows: 4.5 s against 11.0 s on 1.2M rows of the Franka's Line+Orientation).
+    search over all rows: 2.2× faster on a Franka Line+Orientation chunk, benchmarks/bench_data.py).
     """
     if len(q) == 0:
         return np.zeros(0, bool)
