@@ -32,7 +32,8 @@ book: $(STAMP)
 	$(PY) -m ikgeo run --preset cpu
 
 check-book: $(STAMP)
-	$(PY) -m pytest -q --nbval --nbval-current-env -p no:cacheprovider book/results/
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile \
+		--nbval --nbval-current-env -p no:cacheprovider book/results/
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_ik.py
