@@ -22,10 +22,11 @@ $(CHROMIUM):
 	apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 
 # pytest-xdist: one worker per core (TEST_WORKERS=1 runs serially), one torch thread per worker, as
-# `ikgeo run` executes the book's pages; tests that share a module fixture stay on one worker (conftest.py)
+# `ikgeo run` executes the book's pages; each test module stays on one worker, but the committed pages'
+# nbval checks are spread one by one (tests/conftest.py)
 TEST_WORKERS ?= auto
 test: $(STAMP) $(CHROMIUM)
-	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
+	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 book: $(STAMP)
 	$(PY) -m ikgeo data --preset cpu --quiet

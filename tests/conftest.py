@@ -3,17 +3,29 @@ import pytest
 
 import ikgeo
 
-# pages whose nbval checks may run on any worker (each builds what it needs; the dataset cache's lock keeps two
-# workers from building the same split twice)
-SPREAD = ("test_book_notebooks.py",)
+# the test module whose tests (the committed pages' nbval checks, minutes each) are spread over the workers one
+# by one; every other module runs on one worker, so its module-scoped fixtures (a trained smoke model, a built
+# book) are made once. Each page check builds the datasets it needs; the cache's lock keeps two workers from
+# building the same split twice.
+SPREAD = "tests/test_book_notebooks.py"
 
 
-def pytest_collection_modifyitems(items):
-    """Under ``pytest -n N --dist loadgroup`` keep each test module on one worker, so a module-scoped fixture
-    (a trained smoke model, a built book) is made once; the long nbval pages are spread one by one."""
-    for item in items:
-        if item.path.name not in SPREAD:
-            item.add_marker(pytest.mark.xdist_group(item.path.stem))
+@pytest.hookimpl(optionalhook=True)  # pytest runs without xdist too (-p no:xdist)
+def pytest_xdist_make_scheduler(config, log):
+    """``pytest -n N --dist loadfile``: one module per work unit, except :data:`SPREAD`, one test per unit.
+
+    (xdist's ``loadgroup`` would do this with marks, but pytest 9 ignores the test ids it rewrites.)
+    """
+    if config.getvalue("dist") != "loadfile":
+        return None
+    from xdist.scheduler import LoadScopeScheduling
+
+    class SpreadPages(LoadScopeScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            path = nodeid.split("::", 1)[0]
+            return nodeid if path == SPREAD else path
+
+    return SpreadPages(config, log)
 
 
 @pytest.fixture(params=["ur5", "panda"])
