@@ -85,7 +85,7 @@ def main(argv=None) -> int:
     if not np.array_equal(keep, keep_base):
         raise SystemExit("dedup_greedy and the pair search keep different rows")
     out = {"machine": f"{platform.machine()}, CPython {platform.python_version()}", "targets": args.targets,
-           "rows": int(len(q)), "kept": int(keep.sum()), "tol_rad": tol, "baseline_seconds": t_base,
+           "rows": len(q), "kept": int(keep.sum()), "tol_rad": tol, "baseline_seconds": t_base,
            "ikgeo_seconds": t_ikgeo, "speedup": t_base / t_ikgeo}
     print(f"{len(q):,} rows of {args.targets} Line+Orientation targets, {int(keep.sum()):,} kept: pair search "
           f"{t_base:.2f} s, dedup_greedy {t_ikgeo:.2f} s ({t_base / t_ikgeo:.2f}× faster)")

@@ -13,8 +13,8 @@ from ikgeo import data
 from ikgeo.paths import REPO
 
 BOOK = REPO / "book" / "results"
-# longest first, and the two pages that need a robot's training split apart, so that two test workers (make
-# test) rarely wait for each other's dataset build
+# the two pages that need a robot's training split apart, so that two test workers (make test) rarely wait for
+# each other's dataset build (xdist hands out the multi-test modules first, then these one by one in this order)
 CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb",
             "diffusion_ur5.ipynb", "diffusion_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
             "training_history_ur5.ipynb", "training_history_panda.ipynb"]
