@@ -33,12 +33,7 @@ from ikgeo.paths import write_json
 def pair_search_dedup(q: np.ndarray, group: np.ndarray, tol: float) -> np.ndarray:
     """The baseline: every close pair of every row, then the greedy pass (mask (N,) of kept rows)."""
     pts = np.concatenate([q, (group.astype(float) * (10.0 * tol + 100.0))[:, None]], axis=1)
-    pairs = cKDTree(pts).query_pairs(tol, output_type="ndarray")
-    rm = bytearray(len(q))
-    for i, j in sorted(zip(pairs[:, 0].tolist(), pairs[:, 1].tolist())):
-        if not rm[i]:
-            rm[j] = 1
-    return ~np.frombuffer(bytes(rm), dtype=np.uint8).astype(bool)
+    return ~data.greedy_removal(cKDTree(pts).query_pairs(tol, output_type="ndarray"), len(q))
 
 
 def captured_rows(targets: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, float]:

@@ -244,15 +244,21 @@ def dedup_greedy(q: np.ndarray, group: np.ndarray, tol: float) -> np.ndarray:
     nearest, _ = cKDTree(pts).query(pts, k=2, distance_upper_bound=np.nextafter(tol, np.inf))
     close = np.flatnonzero(nearest[:, 1] <= tol)  # sorted, so pairs stay (earlier, later)
     pairs = close[cKDTree(pts[close]).query_pairs(tol, output_type="ndarray")] if len(close) else np.zeros((0, 2), int)
-    removed = np.zeros(len(q), bool)
+    return ~greedy_removal(pairs, len(q))
+
+
+def greedy_removal(pairs: np.ndarray, n: int) -> np.ndarray:
+    """Mask (n,) of rows removed by the greedy pass over close pairs (P,2) of (earlier, later) row indices:
+    visited in row order, a row still kept removes every later row it is close to."""
+    removed = np.zeros(n, bool)
     if len(pairs):
         pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-        rm = bytearray(len(q))
+        rm = bytearray(n)
         for i, j in zip(pairs[:, 0].tolist(), pairs[:, 1].tolist()):
             if not rm[i]:
                 rm[j] = 1
         removed = np.frombuffer(bytes(rm), dtype=np.uint8).astype(bool)
-    return ~removed
+    return removed
 
 
 def _cap(group: np.ndarray, cap: int | None) -> np.ndarray:
