@@ -141,14 +141,15 @@ def test_reused_final_results_are_kept_for_later_runs(run_with_history, monkeypa
     final = committed_checkpoints("ur5", "smoke")[-1]
     measured = run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False,
                                  write=False)
-    fast_file = th.stored_results_file("ur5", "smoke", final, th._study_key(final, 0, FAST), 0, FAST)
+    fast_file = th.stored_results_file("ur5", "smoke", final, 0, FAST)
     assert fast_file.name.startswith("results-")  # a non-default study: in the cache, not among the results
-    fast = th._read_stored(fast_file, th._study_key(final, 0, FAST))
+    fast = th._read_stored(fast_file, th._study_keys(final, 0, FAST))
+    assert set(fast) == set(th.STUDIES)
     monkeypatch.setattr(th, "_reuse", lambda *a, **k: fast)  # as if the pages had written these results
-    kept = th.stored_results_file("ur5", "smoke", final, th._study_key(final, 0, {}))
+    kept = th.stored_results_file("ur5", "smoke", final)
     assert kept.parent == run_with_history[0] / "results" / "smoke" / "ur5" / "history" and not kept.exists()
     reused = run_history_study("ur5", "smoke", checkpoints=[final], progress=False, write=False)
-    assert th._read_stored(kept, th._study_key(final, 0, {})) == fast
+    assert th._read_stored(kept, th._study_keys(final, 0, {})) == fast
     assert json.loads(kept.read_text())["step"] == 40
     assert reused["samples"] == measured["samples"]
 
@@ -162,12 +163,10 @@ def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_pa
     monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
     monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
     cks = committed_checkpoints("ur5", "smoke")
-    fast_key = th._study_key(cks[-1], 0, FAST)
     run_history_study("ur5", "smoke", checkpoints=cks[-1:], study_parameters=FAST, progress=False, write=False)
-    fast = th._read_stored(th.stored_results_file("ur5", "smoke", cks[-1], fast_key, 0, FAST), fast_key)
+    fast = th._read_stored(th.stored_results_file("ur5", "smoke", cks[-1], 0, FAST), th._study_keys(cks[-1], 0, FAST))
     for ck in cks:  # as a clone holds them: one results file per checkpoint (the fast study's stand in for them)
-        th._write_stored(th.stored_results_file("ur5", "smoke", ck, th._study_key(ck, 0, {})),
-                         th._study_key(ck, 0, {}), ck, fast)
+        th._write_stored(th.stored_results_file("ur5", "smoke", ck), th._study_keys(ck, 0, {}), ck, fast)
 
     def no_measuring(*a, **k):
         raise AssertionError("measured a checkpoint whose results were kept")
@@ -175,10 +174,61 @@ def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_pa
     monkeypatch.setattr(evaluate, "samples_report", no_measuring)
     res = run_history_study("ur5", "smoke", progress=False, write=False)
     assert res["params"]["steps"] == [20, 40]
-    first = th.stored_results_file("ur5", "smoke", cks[0], th._study_key(cks[0], 0, {}))
-    th._write_stored(first, "another-study-key", cks[0], fast)
+    first = th.stored_results_file("ur5", "smoke", cks[0])
+    th._write_stored(first, {**th._study_keys(cks[0], 0, {}), "samples": "another-study-key"}, cks[0], fast)
     with pytest.raises(AssertionError, match="measured a checkpoint"):
         run_history_study("ur5", "smoke", progress=False, write=False)
+
+
+def test_a_changed_study_is_the_only_one_measured_again(run_with_history, tmp_path, monkeypatch):
+    """When one study's key differs (its source changed, say), only that study of the checkpoint is measured
+    again; the other two are read back, and the file is rewritten with the new key and result."""
+    from ikgeo.analysis import id_study, interp_study
+    from ikgeo.analysis import training_history as th
+    from ikgeo.diffusion import evaluate
+
+    monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
+    monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
+    final = committed_checkpoints("ur5", "smoke")[-1]
+    run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False)
+    keys = th._study_keys(final, 0, FAST)
+    store = th.stored_results_file("ur5", "smoke", final, 0, FAST)
+    fast = th._read_stored(store, keys)
+    th._write_stored(store, {**keys, "intrinsic_dim": "an-older-source"}, final,
+                     {**fast, "intrinsic_dim": {"stale": True}})
+    assert set(th._read_stored(store, keys)) == {"samples", "interpolation"}
+
+    def no_measuring(*a, **k):
+        raise AssertionError("measured a study whose results were kept")
+
+    monkeypatch.setattr(evaluate, "samples_report", no_measuring)
+    monkeypatch.setattr(interp_study, "run_interpolation_study", no_measuring)
+    measured = []
+    real_id = id_study.run_id_study
+    monkeypatch.setattr(id_study, "run_id_study", lambda *a, **k: measured.append(1) or real_id(*a, **k))
+    run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False)
+    assert measured == [1]
+    assert th._read_stored(store, keys) == fast  # the ID study measured again, to the same result
+    assert json.loads(store.read_text())["study_keys"] == keys
+
+
+def test_each_study_key_covers_only_its_own_sources():
+    """Every module a study's key hashes exists, the ID key does not hash the interpolation code, and each
+    study's key hashes only its own parameters."""
+    import importlib
+
+    from ikgeo.analysis import training_history as th
+
+    for modules in th.STUDY_MODULES.values():
+        for name in modules:
+            importlib.import_module(name)
+    assert "ikgeo.analysis.interp_study" not in th.STUDY_MODULES["intrinsic_dim"]
+    assert "ikgeo.analysis.id_study" not in th.STUDY_MODULES["interpolation"]
+    ck = th.Checkpoint(step=1, commit=None, path=None, sha256="0" * 64, wall_seconds=None)
+    a, b = th._study_keys(ck, 0, {}), th._study_keys(ck, 0, {"intrinsic_dim": {"t": 25}})
+    assert a["intrinsic_dim"] != b["intrinsic_dim"] and a["samples"] == b["samples"]
+    assert a["interpolation"] == b["interpolation"]
+    assert th._study_keys(ck, 1, {})["samples"] != a["samples"]
 
 
 def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):

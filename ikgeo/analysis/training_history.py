@@ -9,12 +9,14 @@ the same run (robot, preset, data key, model size) as the current one, checks it
 the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation study
 (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring takes about 27
 minutes per checkpoint and arm at ``cpu`` on one core (both arms at once on the 2-core machine), so each
-checkpoint's three results are kept, with the study key they were measured under (its sha256, the seed and
-parameters, the data version and the studies' source): at the default study they are committed, one file per
-checkpoint, under ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_key``, ``step``,
+checkpoint's three results are kept, each with the key of the study it was measured under (the checkpoint's
+sha256, the seed, that study's parameters, the data version and the source of the modules that study runs,
+:data:`STUDY_MODULES`): at the default study they are committed, one file per
+checkpoint, under ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_keys``, ``step``,
 ``sha256``, ``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write
 them); at any other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). A later
-history, on this machine or a fresh clone, reads them back and measures only checkpoints whose key differs. The
+history, on this machine or a fresh clone, reads them back and measures only the studies whose key differs (a
+change to the ID study's source re-measures the ID study of every checkpoint, not its samples or interpolation). The
 final checkpoint's results, read from the sections' results files when they match, are kept the same way, so a
 history taken after the run is extended measures only the new checkpoint.
 
@@ -190,23 +192,33 @@ def _reuse(preset, robot: str, step: int, seed: int):
     return out if all(same) else None
 
 
-# the modules whose source the three studies run; a change to any of them invalidates the cached results
-STUDY_MODULES = ("ikgeo.analysis.id_study", "ikgeo.analysis.interp_study", "ikgeo.analysis.interpolation",
-                 "ikgeo.analysis.intrinsic_dim", "ikgeo.analysis.score_anatomy", "ikgeo.constraints",
-                 "ikgeo.diffusion.ddim", "ikgeo.diffusion.evaluate")
+# the modules whose source each study runs: a change to one invalidates the kept results of the studies that
+# run it, and only those
+STUDY_MODULES = {
+    "samples": ("ikgeo.diffusion.evaluate", "ikgeo.diffusion.ddim", "ikgeo.constraints"),
+    "intrinsic_dim": ("ikgeo.analysis.id_study", "ikgeo.analysis.intrinsic_dim", "ikgeo.analysis.score_anatomy",
+                      "ikgeo.diffusion.evaluate", "ikgeo.diffusion.ddim", "ikgeo.constraints"),
+    "interpolation": ("ikgeo.analysis.interp_study", "ikgeo.analysis.interpolation", "ikgeo.diffusion.ddim",
+                      "ikgeo.constraints"),
+}
+STUDIES = tuple(STUDY_MODULES)
 
 
-def _study_key(ck: Checkpoint, seed: int, kw: dict) -> str:
-    """Cache key of one checkpoint's three results: its sha256, the seed and parameters, the data version and the
-    source of :data:`STUDY_MODULES`."""
+def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
+    """Cache key of each of one checkpoint's three results (study name → key): its sha256, the seed, that
+    study's parameters, the data version and the source of that study's :data:`STUDY_MODULES`."""
     import importlib
 
     from ikgeo.data import DATA_VERSION
 
-    key = hashlib.sha256(json.dumps([ck.sha256, seed, kw, DATA_VERSION], sort_keys=True, default=list).encode())
-    for name in STUDY_MODULES:
-        key.update(Path(importlib.import_module(name).__file__).read_bytes())
-    return key.hexdigest()[:16]
+    keys = {}
+    for study, modules in STUDY_MODULES.items():
+        key = hashlib.sha256(json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True,
+                                        default=list).encode())
+        for name in modules:
+            key.update(Path(importlib.import_module(name).__file__).read_bytes())
+        keys[study] = key.hexdigest()[:16]
+    return keys
 
 
 def exact_targets(id_family: dict) -> int:
@@ -215,35 +227,36 @@ def exact_targets(id_family: dict) -> int:
     return int(sum(v == id_family["analytic_id"] for v in id_family["per_target"]["score_svd_dagger"]))
 
 
-def stored_results_file(robot: str, preset: str, ck: Checkpoint, key: str, seed: int = 0,
+def stored_results_file(robot: str, preset: str, ck: Checkpoint, seed: int = 0,
                         study_parameters: dict | None = None) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
     are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
     fresh clone does not measure the earlier checkpoints again (≈ 30 min each at ``cpu``, 51 min for the width
-    probe's); any other study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<key>.json``."""
+    probe's); any other study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<hash>.json``
+    (the hash of the checkpoint's sha256, the seed and the parameters)."""
     from ikgeo.data import cache_dir
     from ikgeo.paths import results_dir
 
     if seed == 0 and not study_parameters:
         return results_dir(preset, robot) / "history" / f"{ck.step:07d}-{ck.sha256[:12]}.json"
-    return cache_dir() / "history" / f"{robot}-{preset}" / f"results-{key}.json"
+    name = hashlib.sha256(json.dumps([ck.sha256, seed, study_parameters], sort_keys=True, default=list).encode())
+    return cache_dir() / "history" / f"{robot}-{preset}" / f"results-{name.hexdigest()[:16]}.json"
 
 
-def _read_stored(path: Path, key: str) -> dict | None:
-    """The three results kept at ``path`` when they were measured under study key ``key`` (else None: the
-    checkpoint, parameters, data version or the studies' source differ, so they must be measured again)."""
+def _read_stored(path: Path, keys: dict[str, str]) -> dict:
+    """The results kept at ``path`` (study name → result) of the studies whose kept key equals ``keys``' (the
+    others are missing: their checkpoint, parameters, data version or source differ, so they must be measured
+    again); empty when there is no file."""
     if not path.exists():
-        return None
+        return {}
     kept = json.loads(path.read_text())
-    if kept.get("study_key") != key:
-        return None
-    return {name: kept[name] for name in ("samples", "intrinsic_dim", "interpolation")}
+    return {name: kept[name] for name in STUDIES if kept.get("study_keys", {}).get(name) == keys[name]}
 
 
-def _write_stored(path: Path, key: str, ck: Checkpoint, res: dict) -> None:
+def _write_stored(path: Path, keys: dict[str, str], ck: Checkpoint, res: dict) -> None:
     from ikgeo.paths import write_json
 
-    write_json(path, {"study_key": key, "step": ck.step, "sha256": ck.sha256, **res})
+    write_json(path, {"study_keys": keys, "step": ck.step, "sha256": ck.sha256, **{k: res[k] for k in STUDIES}})
 
 
 def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None = None, seed: int = 0,
@@ -271,7 +284,7 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
     if not cks:
         raise ValueError("checkpoints must hold at least one Checkpoint")
     kw = dict(study_parameters or {})
-    unknown = set(kw) - {"samples", "intrinsic_dim", "interpolation"}
+    unknown = set(kw) - set(STUDIES)
     if unknown:
         raise ValueError(f"study_parameters keys must be among 'samples', 'intrinsic_dim', 'interpolation', "
                          f"got {sorted(unknown)}")
@@ -280,24 +293,28 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
     for ck in bar:
         bar.set_postfix_str(f"step {ck.step}")
         tm = load_model(robot.name, preset, path=ck.path)
-        key = _study_key(ck, seed, kw)
-        store = stored_results_file(robot.name, preset.name, ck, key, seed, kw)
-        res = _read_stored(store, key)
-        if res is None and reuse_results and ck.commit is None and not kw:
-            res = _reuse(preset, robot.name, tm.step, seed)
-            if res is not None:  # so that once the run is extended, this step is not re-measured
-                _write_stored(store, key, ck, res)
-        if res is None:  # ≈ 30 min at cpu: say which study runs, so a long wait is not a silent one
-            bar.set_postfix_str(f"step {ck.step}: samples")
-            res = {"samples": samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))}
-            bar.set_postfix_str(f"step {ck.step}: intrinsic dimension")
-            res["intrinsic_dim"] = run_id_study(robot, preset, seed=seed, model=tm, write=False, progress=False,
-                                                **kw.get("intrinsic_dim", {}))
-            bar.set_postfix_str(f"step {ck.step}: interpolation")
-            res["interpolation"] = run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
-                                                           progress=False, **kw.get("interpolation", {}))
-            _write_stored(store, key, ck, res)
-            res = _read_stored(store, key)  # as a later run reads it back (tuples become lists)
+        keys = _study_keys(ck, seed, kw)
+        store = stored_results_file(robot.name, preset.name, ck, seed, kw)
+        kept = _read_stored(store, keys)
+        res = dict(kept)
+        if len(kept) < len(STUDIES) and reuse_results and ck.commit is None and not kw:
+            reused = _reuse(preset, robot.name, tm.step, seed)
+            if reused is not None:  # kept below, so that once the run is extended, this step is not re-measured
+                res = {**reused, **res}
+        missing = [name for name in STUDIES if name not in res]
+        for name in missing:  # ≈ 30 min at cpu for all three: say which study runs, so a long wait is not a silent one
+            bar.set_postfix_str(f"step {ck.step}: {name.replace('_', ' ')}")
+            if name == "samples":
+                res[name] = samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))
+            elif name == "intrinsic_dim":
+                res[name] = run_id_study(robot, preset, seed=seed, model=tm, write=False, progress=False,
+                                         **kw.get("intrinsic_dim", {}))
+            else:
+                res[name] = run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
+                                                    progress=False, **kw.get("interpolation", {}))
+        if len(kept) < len(STUDIES):
+            _write_stored(store, keys, ck, res)
+            res = _read_stored(store, keys)  # as a later run reads it back (tuples become lists)
         per_step.append(res)
     steps = [ck.step for ck in cks]
     id_params = per_step[-1]["intrinsic_dim"]["params"]
