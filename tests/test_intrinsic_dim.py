@@ -135,3 +135,37 @@ def test_score_anatomy_refuses_mismatched_shapes():
 
     with pytest.raises(ValueError, match=r"expected S \(B,2n,K\)"):
         score_anatomy(np.zeros((2, 12, 5)), np.zeros((2, 7)), np.zeros((2, 3, 7)), np.ones(14))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_local_pca_matches_scikit_dimension(seed):
+    """The batched local PCA gives, point by point, the dimensions of scikit-dimension's lPCA(ver="ratio").fit_pw
+    (one PCA fit per point) on noisy linear and curved point clouds, at both thresholds the baselines use."""
+    import warnings
+
+    import skdim
+
+    from ikgeo.analysis.id_study import local_pca_dimensions, local_pca_spectra
+
+    rng = np.random.default_rng(seed)
+    n, d = 7, 1 + seed
+    q = rng.normal(size=(150, d)) @ rng.normal(size=(d, n)) + 1e-3 * rng.normal(size=(150, n))
+    if seed % 2:
+        q = np.sin(q) + np.cos(2 * q)  # curved
+    spectra = local_pca_spectra(q, 20)
+    assert spectra.shape == (150, n) and np.all(np.diff(spectra, axis=1) <= 0)
+    for ratio in (0.90, 0.99):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ref = skdim.id.lPCA(ver="ratio", alphaRatio=ratio).fit_pw(q, n_neighbors=20).dimension_pw_
+        np.testing.assert_array_equal(local_pca_dimensions(spectra, ratio), ref)
+
+
+def test_local_pca_reads_a_flat_disc_as_two_dimensional():
+    """Points on a flat 2-D disc in R^6: every neighbourhood needs exactly two components at 99 %."""
+    from ikgeo.analysis.id_study import local_pca_dimensions, local_pca_spectra
+
+    rng = np.random.default_rng(0)
+    basis = np.linalg.qr(rng.normal(size=(6, 2)))[0].T  # (2,6) orthonormal rows
+    q = rng.uniform(-1, 1, size=(300, 2)) @ basis
+    assert np.all(local_pca_dimensions(local_pca_spectra(q, 20), 0.99) == 2)

@@ -33,7 +33,7 @@ from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 
 __all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
-           "ESTIMATOR_LABELS"]
+           "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
 
 # the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
 ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD", "mle_nn10": "MLE (NN=10)",
@@ -44,6 +44,8 @@ K_SWEEP = (2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100)
 # a model sample is "valid" for the baselines when it satisfies its constraint to within these
 VALID_POS_MM = 20.0
 VALID_ORN_DEG = 5.0
+# neighbourhood size of the local-PCA baselines
+LOCAL_PCA_NEIGHBOURS = 20
 
 
 def select_samples(ev, family: str, targets: int, per_target: int, rng: np.random.Generator):
@@ -75,6 +77,28 @@ def _median_ci(values: np.ndarray, seed: int) -> list[float]:
     return [float(res.confidence_interval.low), float(res.confidence_interval.high)]
 
 
+def local_pca_spectra(q: np.ndarray, n_neighbors: int) -> np.ndarray:
+    """Explained variances (N, min(n_neighbors, n)), descending, of each point's neighbourhood in q (N,n): its
+    ``n_neighbors`` nearest other points (the point itself excluded), centred. The same neighbourhoods and
+    spectra as scikit-dimension's ``lPCA().fit_pw`` (sklearn ``NearestNeighbors``, PCA's
+    ``explained_variance_``), for all points in one batched SVD instead of one PCA fit per point."""
+    from sklearn.neighbors import NearestNeighbors
+
+    _, idx = NearestNeighbors(n_neighbors=n_neighbors).fit(q).kneighbors()
+    nb = q[idx]  # (N,k,n)
+    nb = nb - nb.mean(axis=1, keepdims=True)
+    return np.linalg.svd(nb, compute_uv=False) ** 2 / (n_neighbors - 1)
+
+
+def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
+    """Pointwise local-PCA dimensions (N,) from explained variances (N,m) (:func:`local_pca_spectra`): the
+    number of leading components whose cumulative share of the variance first reaches ``ratio`` (scikit-dimension's
+    ``lPCA(ver="ratio", alphaRatio=ratio)``)."""
+    share = np.cumsum(spectra, axis=1)
+    share = share / share.max(axis=1, keepdims=True)
+    return (share < ratio).sum(axis=1) + 1
+
+
 def _baselines(q: np.ndarray) -> dict[str, float]:
     """Neighbourhood estimates (scikit-dimension) of one point cloud q (N,n) in joint space."""
     import skdim
@@ -87,9 +111,10 @@ def _baselines(q: np.ndarray) -> dict[str, float]:
         warnings.simplefilter("ignore")
         out["mle_nn2"] = float(skdim.id.MLE().fit(q, n_neighbors=2).dimension_)
         out["mle_nn10"] = float(skdim.id.MLE().fit(q, n_neighbors=10).dimension_)
-        nn = min(20, len(q) - 1)
-        out["pca90"] = float(np.median(skdim.id.lPCA(ver="ratio", alphaRatio=0.90).fit_pw(q, n_neighbors=nn).dimension_pw_))
-        out["pca99"] = float(np.median(skdim.id.lPCA(ver="ratio", alphaRatio=0.99).fit_pw(q, n_neighbors=nn).dimension_pw_))
+        nn = min(LOCAL_PCA_NEIGHBOURS, len(q) - 1)
+        spectra = local_pca_spectra(q, nn)
+        out["pca90"] = float(np.median(local_pca_dimensions(spectra, 0.90)))
+        out["pca99"] = float(np.median(local_pca_dimensions(spectra, 0.99)))
         out["twonn"] = float(skdim.id.TwoNN().fit(q).dimension_)
     return out
 
