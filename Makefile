@@ -39,6 +39,8 @@ check-book: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench_ik.py
 	$(PY) benchmarks/bench_data.py
+	$(PY) benchmarks/bench_id.py --robot ur5
+	$(PY) benchmarks/bench_id.py --robot panda
 	$(PY) benchmarks/bench_train.py --robot ur5 --preset cpu
 
 clean:
