@@ -296,3 +296,19 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
         for fam, e in hist["interpolation"].items():
             assert e["t_bar"][i] == kept["interpolation"]["families"][fam]["t_bar"]
             assert e["tau_med"][i] == kept["interpolation"]["families"][fam]["tau_med"]
+
+
+def test_code_fingerprint_ignores_comments_and_docstrings_only():
+    """Editing a comment, a docstring or the line breaks of a study module keeps its fingerprint (and so the
+    kept results); any change to the code itself, a constant included, changes it."""
+    from ikgeo.analysis.training_history import code_fingerprint
+
+    base = '"""Module."""\nK = 20  # neighbours\n\n\ndef f(x):\n    """Twice x."""\n    return 2 * x\n'
+    same = ('"""Another text."""\nK = 20  # another comment\n\n\ndef f(x):\n    """Other words."""\n'
+            '    return (2\n            * x)\n')
+    assert code_fingerprint(base) == code_fingerprint(same)
+    for changed in (base.replace("K = 20", "K = 21"), base.replace("2 * x", "3 * x"),
+                    base.replace('    """Twice x."""\n', '    """Twice x."""\n    x = x + 1\n')):
+        assert code_fingerprint(changed) != code_fingerprint(base)
+    # a string that is not a docstring is code
+    assert code_fingerprint("x = 1\n'a'\n") != code_fingerprint("x = 1\n'b'\n")

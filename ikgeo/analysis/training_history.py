@@ -10,8 +10,8 @@ the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``)
 (``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring takes about 27
 minutes per checkpoint and arm at ``cpu`` on one core (both arms at once on the 2-core machine), so each
 checkpoint's three results are kept, each with the key of the study it was measured under (the checkpoint's
-sha256, the seed, that study's parameters, the data version and the source of the modules that study runs,
-:data:`STUDY_MODULES`): at the default study they are committed, one file per
+sha256, the seed, that study's parameters, the data version and the code, docstrings and comments aside, of the
+modules that study runs, :data:`STUDY_MODULES`): at the default study they are committed, one file per
 checkpoint, under ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_keys``, ``step``,
 ``sha256``, ``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write
 them); at any other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). A later
@@ -65,7 +65,8 @@ from ikgeo.analysis.scorecard import (
 )
 from ikgeo.constraints import FAMILY_NAMES
 
-__all__ = ["HORIZON", "Checkpoint", "committed_checkpoints", "exact_targets", "extrapolate", "run_history_study", "stored_results_file"]
+__all__ = ["HORIZON", "Checkpoint", "code_fingerprint", "committed_checkpoints", "exact_targets", "extrapolate",
+           "run_history_study", "stored_results_file"]
 
 _SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
 
@@ -204,9 +205,26 @@ STUDY_MODULES = {
 STUDIES = tuple(STUDY_MODULES)
 
 
+def code_fingerprint(source: str) -> bytes:
+    """What of a module's source can change its results: its syntax tree without docstrings (``ast.dump``;
+    comments, blank lines and line breaks are not in the tree), so editing a comment or a docstring of a
+    study's module does not discard the results kept under its key."""
+    import ast
+
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
+                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()
+
+
 def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
     """Cache key of each of one checkpoint's three results (study name → key): its sha256, the seed, that
-    study's parameters, the data version and the source of that study's :data:`STUDY_MODULES`."""
+    study's parameters, the data version and the code of that study's :data:`STUDY_MODULES`
+    (:func:`code_fingerprint`)."""
     import importlib
 
     from ikgeo.data import DATA_VERSION
@@ -216,7 +234,7 @@ def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
         key = hashlib.sha256(json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True,
                                         default=list).encode())
         for name in modules:
-            key.update(Path(importlib.import_module(name).__file__).read_bytes())
+            key.update(code_fingerprint(Path(importlib.import_module(name).__file__).read_text()))
         keys[study] = key.hexdigest()[:16]
     return keys
 
