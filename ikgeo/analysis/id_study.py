@@ -100,7 +100,8 @@ def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
 
 
 def _baselines(q: np.ndarray) -> dict[str, float]:
-    """Neighbourhood estimates (scikit-dimension) of one point cloud q (N,n) in joint space."""
+    """Neighbourhood estimates of one point cloud q (N,n) in joint space: MLE and TwoNN from scikit-dimension,
+    local PCA batched (:func:`local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``)."""
     import skdim
 
     q = np.unique(np.round(q, 9), axis=0)  # zero distances make MLE and TwoNN return NaN
