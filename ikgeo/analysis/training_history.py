@@ -206,9 +206,10 @@ STUDIES = tuple(STUDY_MODULES)
 
 
 def code_fingerprint(source: str) -> bytes:
-    """What of a module's source can change its results: its syntax tree without docstrings (``ast.dump``;
-    comments, blank lines and line breaks are not in the tree), so editing a comment or a docstring of a
-    study's module does not discard the results kept under its key."""
+    """What of a module's source can change its results: its syntax tree without docstrings, written back as
+    code (``ast.unparse``: comments, blank lines and line breaks are not in the tree), so editing a comment or a
+    docstring of a study's module does not discard the results kept under its key. (``ast.unparse`` rather than
+    ``ast.dump``, whose output changes with the Python version even where the code does not.)"""
     import ast
 
     tree = ast.parse(source)
@@ -218,7 +219,7 @@ def code_fingerprint(source: str) -> bytes:
                 and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
                 and isinstance(body[0].value.value, str)):
             node.body = body[1:] or [ast.Pass()]
-    return ast.dump(tree).encode()
+    return ast.unparse(tree).encode()
 
 
 def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
