@@ -138,9 +138,9 @@ CPU_MODEL = ModelConfig(width=256, depth=4, expansion=2, emb=256)
 # (models/README.md). Each earlier
 # cycle is exactly the schedule the committed checkpoint was trained under, so each new
 # cycle continued the previous checkpoint rather than retraining.
-CPU_TRAIN = TrainConfig(steps=240_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,
+CPU_TRAIN = TrainConfig(steps=280_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,
                         checkpoint_every=2_000, log_every=100, eval_every=10_000,
-                        restarts=((60_000, 3e-4), (100_000, 2e-4), (160_000, 1e-4), (200_000, 1e-4)))
+                        restarts=((60_000, 3e-4), (100_000, 2e-4), (160_000, 1e-4), (200_000, 1e-4), (240_000, 1e-4)))
 
 PRESETS: dict[str, Preset] = {
     "smoke": Preset("smoke", SMOKE_DATA, SMOKE_MODEL, SMOKE_TRAIN, eval_samples_per_target=2,
