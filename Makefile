@@ -32,9 +32,13 @@ book: $(STAMP)
 	$(PY) -m ikgeo data --preset cpu --quiet
 	$(PY) -m ikgeo run --preset cpu
 
+# the pages write their results files as they run: point them at a copy, so that checking the committed
+# results never rewrites them (the copy keeps the kept training-history results, so nothing is re-measured)
 check-book: $(STAMP)
-	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile \
-		--nbval --nbval-current-env -p no:cacheprovider book/results/
+	tmp=$$(mktemp -d) && cp -r results "$$tmp/results" && \
+	IKGEO_RESULTS="$$tmp/results" OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 \
+		$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile --nbval --nbval-current-env -p no:cacheprovider \
+		book/results/; rc=$$?; rm -rf "$$tmp"; exit $$rc
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_ik.py

@@ -21,21 +21,40 @@ def _git_commit() -> str:
         return "unknown"
 
 
-def provenance(robot: str, preset: str) -> str:
-    """One Markdown line: preset, checkpoint sha256 and step, git commit, date."""
+def _results_stamps(preset: str, files) -> str:
+    """`` Results: `<preset>/<file>` (sha256 `…`), …`` for each existing file under ``results_dir(preset)``
+    (``files``: paths relative to it, e.g. ``panda/interpolation.json``); '' for none. The book's tests compare
+    these hashes with the committed files, so a page executed against other results than those is caught."""
+    import hashlib
+
+    from ikgeo.paths import results_dir
+
+    stamps = []
+    for name in files:
+        path = results_dir(preset) / name
+        if path.exists():
+            stamps.append(f"`{preset}/{name}` (sha256 `{hashlib.sha256(path.read_bytes()).hexdigest()[:12]}…`)")
+    return f" Results files as this page left them: {word_list(stamps)}." if stamps else ""
+
+
+def provenance(robot: str, preset: str, results=()) -> str:
+    """One Markdown line: preset, checkpoint sha256 and step, git commit, date, and the sha256 of each results
+    file named in ``results`` (section names, e.g. ``["interpolation"]``: ``<robot>/<section>.json``)."""
     from ikgeo.diffusion.train import model_dir
 
     meta_path = model_dir(robot, preset) / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     sha = meta.get("ema_sha256", "none")[:12]
     return (f"*Produced from preset `{preset}`, checkpoint `{robot}-{preset}` (sha256 `{sha}…`, step "
-            f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}.*")
+            f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}."
+            + _results_stamps(preset, [f"{robot}/{s}.json" for s in results]) + "*")
 
 
-def results_provenance(preset: str) -> str:
-    """One Markdown line for a page built from results files rather than one checkpoint: preset, commit, date."""
+def results_provenance(preset: str, results=()) -> str:
+    """One Markdown line for a page built from results files rather than one checkpoint: preset, commit, date,
+    and the sha256 of each file in ``results`` (paths under ``results/<preset>/``, e.g. ``summary.json``)."""
     return (f"*Produced from the `{preset}` results files, git commit `{_git_commit()}`, on "
-            f"{_dt.date.today().isoformat()}.*")
+            f"{_dt.date.today().isoformat()}." + _results_stamps(preset, results) + "*")
 
 
 def markdown_table(header: list[str], rows: list[list]) -> str:
