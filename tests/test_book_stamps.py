@@ -24,12 +24,10 @@ def _outputs(nb_path) -> str:
     nb = json.loads(nb_path.read_text())
     texts = []
     for cell in nb["cells"]:
-        for out in cell.get("outputs", []):
-            for key in ("text/markdown", "text/plain"):
-                value = out.get("data", {}).get(key, out.get("text") if key == "text/plain" else None)
-                if value:
-                    texts.append("".join(value) if isinstance(value, list) else value)
-    return "\n".join(texts)
+        for out in cell.get("outputs", []):  # display data (Markdown, plain text) and printed streams
+            data = out.get("data", {})
+            texts += [v for v in (data.get("text/markdown"), data.get("text/plain"), out.get("text")) if v]
+    return "\n".join("".join(v) if isinstance(v, list) else v for v in texts)
 
 
 def _sha(path) -> str:
