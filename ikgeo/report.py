@@ -22,7 +22,8 @@ def _git_commit() -> str:
 
 
 def _results_stamps(preset: str, files) -> str:
-    """`` Results: `<preset>/<file>` (sha256 `…`), …`` for each existing file under ``results_dir(preset)``
+    """`` Results files as this page left them: `<preset>/<file>` (sha256 `…`) and …`` for each existing file under
+    ``results_dir(preset)``
     (``files``: paths relative to it, e.g. ``panda/interpolation.json``); '' for none. The book's tests compare
     these hashes with the committed files, so a page executed against other results than those is caught."""
     import hashlib
