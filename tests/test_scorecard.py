@@ -6,7 +6,7 @@ import shutil
 
 import pytest
 
-from ikgeo.analysis.scorecard import error_ratios, scorecard
+from ikgeo.analysis.scorecard import error_ratios, scorecard, t_bar_margins
 from ikgeo.paths import REPO
 
 
@@ -59,3 +59,11 @@ def test_bad_arguments():
         scorecard("cpu", ["ur7"])
     with pytest.raises(ValueError, match="section must be"):
         error_ratios("ablation", {"families": {}}, "ur5")
+
+
+def test_t_bar_margin_is_the_runner_up_over_the_chosen_level():
+    fam = {"t_bar": 70, "sweep": {"all": {"50": 1.5, "70": 1.0, "99": 1.012}}}
+    res = {"families": {"line": fam, "se3": {"t_bar": 35, "sweep": {"all": {"35": 2.0}}}}}
+    line, se3 = t_bar_margins(res)
+    assert (line["t_bar"], line["runner_up"]) == (70, 99) and line["margin"] == pytest.approx(0.012)
+    assert se3["runner_up"] is None and se3["margin"] is None  # a fixed t̄: nothing to weigh

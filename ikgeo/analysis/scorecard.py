@@ -25,7 +25,7 @@ from __future__ import annotations
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES
 
-__all__ = ["CLOSE", "FACTOR", "PAGES", "error_ratios", "scorecard"]
+__all__ = ["CLOSE", "FACTOR", "PAGES", "error_ratios", "scorecard", "t_bar_margins"]
 
 _UNIT = {"pos_mm": " mm", "orn_deg": "°"}
 _NAME = {"pos_mm": "position", "orn_deg": "orientation"}
@@ -108,6 +108,21 @@ def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
             if ours is not None and ref:
                 rows.append({"robot": robot, "section": section, "family": f, "metric": metric, "ours": ours,
                              "paper": ref, "ratio": ours / ref})
+    return rows
+
+
+def t_bar_margins(res: dict) -> list[dict]:
+    """How clearly the t̄ sweep of ``interpolation.json`` picked each family's level: one row per family with
+    ``family``, ``t_bar`` (chosen), ``runner_up`` (the grid level with the next-lowest sweep median) and
+    ``margin``, the runner-up's sweep median over the chosen one's minus 1 (0.05 = 5 % higher; None for a
+    fixed t̄, where there is no sweep to compare)."""
+    rows = []
+    for f, e in res["families"].items():
+        medians = {int(k): v for k, v in e["sweep"]["all"].items()}
+        ranked = sorted(medians, key=medians.get)
+        auto = len(ranked) > 1 and ranked[0] == e["t_bar"]
+        rows.append({"family": f, "t_bar": e["t_bar"], "runner_up": ranked[1] if auto else None,
+                     "margin": medians[ranked[1]] / medians[ranked[0]] - 1 if auto and medians[ranked[0]] else None})
     return rows
 
 
