@@ -216,6 +216,23 @@ def test_warm_restart_schedule_keeps_the_first_cycle():
         TrainConfig(restarts=((10, 1e-3),))  # constant schedule
 
 
+def test_low_t_emphasis_is_validated_and_cut_with_its_cycle():
+    """``low_t`` leaves the hash of configs without it unchanged, is refused out of range, and a schedule cut
+    at or before its start step drops it (so a state saved there continues under the extended preset)."""
+    import dataclasses
+
+    from ikgeo.diffusion.train import TrainConfig
+    from ikgeo.presets import _hash_payload
+
+    base = TrainConfig(steps=600, lr=1e-3, lr_schedule="cosine", lr_warmup=10, lr_final_frac=0.05)
+    ext = dataclasses.replace(base, steps=1000, restarts=((600, 3e-4),), low_t=(600, 30, 0.5))
+    assert "low_t" not in _hash_payload(base) and "low_t" in _hash_payload(ext)
+    assert ext.cut_at(600) == base and ext.cut_at(1000) == ext
+    for bad in ((1000, 30, 0.5), (0, 0, 0.5), (0, 30, 0.0), (0, 30, 1.5)):
+        with pytest.raises(ValueError, match="low_t"):
+            dataclasses.replace(ext, low_t=bad)
+
+
 @pytest.mark.parametrize("robot", ["ur5", "panda"])
 def test_committed_cpu_checkpoint_matches_the_cpu_preset(robot):
     """The committed checkpoint the book reads was trained by the cpu preset as the code states it

@@ -59,6 +59,10 @@ class TrainConfig:
     # each cycle runs to the next start (or ``steps``) with its own warm-up and decay to
     # lr_final_frac · its peak. Empty: one cycle over all ``steps``.
     restarts: tuple[tuple[int, float], ...] = field(default=(), metadata={"omit_if_default": True})
+    # low-noise emphasis from a step on: (start step, t_max, share) draws each sample's noise level from
+    # U{0, …, t_max − 1} with probability ``share`` and from U{0, …, T − 1} otherwise. None: uniform
+    # throughout, as in the paper.
+    low_t: tuple[int, int, float] | None = field(default=None, metadata={"omit_if_default": True})
 
     def __post_init__(self):
         starts = [s for s, _ in self.restarts]
@@ -66,6 +70,11 @@ class TrainConfig:
                               or not 0 < starts[0] <= starts[-1] < self.steps):
             raise ValueError(f"restarts must be increasing start steps in 1…{self.steps - 1} of a cosine schedule, "
                              f"got {self.restarts!r}")
+        if self.low_t is not None:
+            start, t_max, share = self.low_t
+            if not (0 <= start < self.steps and t_max >= 1 and 0 < share <= 1):
+                raise ValueError(f"low_t must be (start step in 0…{self.steps - 1}, t_max ≥ 1, share in (0, 1]), "
+                                 f"got {self.low_t!r}")
 
     def lr_at(self, step: int) -> float:
         """Learning rate at optimisation step ``step`` (0-based)."""
@@ -87,7 +96,8 @@ class TrainConfig:
         ends = [s for s, _ in self.restarts] + [self.steps]
         if end not in ends:
             raise ValueError(f"end must be a cycle end of the schedule {ends}, got {end}")
-        return replace(self, steps=end, restarts=tuple(r for r in self.restarts if r[0] < end))
+        low_t = self.low_t if self.low_t is not None and self.low_t[0] < end else None
+        return replace(self, steps=end, restarts=tuple(r for r in self.restarts if r[0] < end), low_t=low_t)
 
 
 def model_dir(robot: str, preset_name: str) -> Path:
@@ -278,7 +288,11 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
                 g["lr"] = lr
             idx = sampler().to(dev)
             x0, c = x_all[idx], c_all[idx]
-            t = torch.randint(T, (len(idx),), generator=gen).to(dev)
+            t = torch.randint(T, (len(idx),), generator=gen)
+            if cfg.low_t is not None and step >= cfg.low_t[0]:
+                low = torch.randint(cfg.low_t[1], (len(idx),), generator=gen)
+                t = torch.where(torch.rand(len(idx), generator=gen) < cfg.low_t[2], low, t)
+            t = t.to(dev)
             noise = torch.randn(x0.shape, generator=gen).to(dev)
             drop = (torch.rand(len(idx), generator=gen) < cfg.cond_dropout).to(dev)
             c = torch.where(drop[:, None], torch.zeros_like(c), c)
