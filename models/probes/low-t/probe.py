@@ -10,7 +10,6 @@ committed 280k-step state for one more cosine cycle (warm restart at 1e-4, 20,00
 $IKGEO_CACHE/probes/low-t/<robot>-<variant>/; the measurements to <robot>-<variant>-*.json beside this file.
 One torch thread; ≈ 42-48 min of training and ≈ 11 + 16 min of measuring per variant on the 2-core machine.
 """
-import json
 import subprocess
 import sys
 import time
@@ -18,6 +17,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import torch
+
+from ikgeo.paths import write_json
 
 HERE = Path(__file__).resolve().parent
 
@@ -63,7 +64,7 @@ def measure(robot, variant):
                           for f, s in res["t_sweep"]["families"].items()}}}
     sr = samples_report(tm, ikgeo.load_robot(robot), ikgeo.get_preset("cpu"))
     out["samples"] = {f: {"pos_mm": e["pos_mm"], "orn_deg": e["orn_deg"]} for f, e in sr["families"].items()}
-    (HERE / f"{robot}-{variant}-id-samples.json").write_text(json.dumps(out, indent=1))
+    write_json(HERE / f"{robot}-{variant}-id-samples.json", out)
 
 
 def interpolate(robot, variant):
@@ -73,7 +74,7 @@ def interpolate(robot, variant):
     res = run_interpolation_study(robot, "cpu", model=tm, write=False, progress=False)
     keep = ("t_bar", "lin", "sph", "rho_med", "nu_med", "tau_med", "tau_rand")
     out = {f: {k: e[k] for k in keep} for f, e in res["families"].items()}
-    (HERE / f"{robot}-{variant}-interpolation.json").write_text(json.dumps(out, indent=1))
+    write_json(HERE / f"{robot}-{variant}-interpolation.json", out)
 
 
 if __name__ == "__main__":
