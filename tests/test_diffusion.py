@@ -233,6 +233,21 @@ def test_low_t_emphasis_is_validated_and_cut_with_its_cycle():
             dataclasses.replace(ext, low_t=bad)
 
 
+def test_low_t_beyond_the_schedule_is_refused_before_any_work(tmp_path):
+    """A ``t_max`` above the schedule's T would index past ᾱ; train() names the parameter and T instead,
+    and leaves no run directory behind."""
+    import dataclasses
+
+    from ikgeo.diffusion.train import train
+    from ikgeo.presets import SMOKE_TRAIN, get_preset
+
+    T = get_preset("smoke").diffusion.T
+    cfg = dataclasses.replace(SMOKE_TRAIN, low_t=(0, T + 1, 0.5))
+    with pytest.raises(ValueError, match=rf"low_t.*T = {T}"):
+        train("ur5", "smoke", train_config=cfg, out_dir=tmp_path / "run", progress=False)
+    assert not (tmp_path / "run").exists()
+
+
 @pytest.mark.parametrize("robot", ["ur5", "panda"])
 def test_committed_cpu_checkpoint_matches_the_cpu_preset(robot):
     """The committed checkpoint the book reads was trained by the cpu preset as the code states it

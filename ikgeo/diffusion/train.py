@@ -211,6 +211,9 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
         if isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
             raise ValueError(f"steps must be a positive integer, got {steps!r}")
         cfg = TrainConfig(**{**asdict(cfg), "steps": steps})
+    if cfg.low_t is not None and cfg.low_t[1] > preset.diffusion.T:
+        raise ValueError(f"low_t's t_max must be at most the schedule's T = {preset.diffusion.T} (t is drawn from "
+                         f"U{{0..t_max-1}}), got low_t = {cfg.low_t!r}")
     dev = resolve_device(device)
     run = Path(out_dir) if out_dir else model_dir(robot.name, preset.name)
     run.mkdir(parents=True, exist_ok=True)

@@ -6,7 +6,8 @@ committed 280k-step state for one more cosine cycle (warm restart at 1e-4, 20,00
     python models/probes/low-t/probe.py interpolate panda lowt
 
 'lowt' draws each sample's noise level from U{0..29} half of the time and from U{0..99} otherwise
-(TrainConfig.low_t = (280_000, 30, 0.5)); 'control' keeps the preset's uniform draw. The runs go to
+(TrainConfig.low_t = (280_000, 30, 0.5), since adopted by the cpu preset); 'control' keeps the uniform
+draw of the earlier cycles. The runs go to
 $IKGEO_CACHE/probes/low-t/<robot>-<variant>/; the measurements to <robot>-<variant>-*.json beside this file.
 One torch thread; ≈ 42-48 min of training and ≈ 11 + 16 min of measuring per variant on the 2-core machine.
 """
@@ -30,7 +31,10 @@ def run_dir(robot, variant):
 
 def config(variant):
     from ikgeo.presets import CPU_TRAIN
-    cfg = replace(CPU_TRAIN, steps=300_000, restarts=CPU_TRAIN.restarts + ((280_000, 1e-4),), eval_every=0,
+    # the preset's schedule up to 280k (the state the probe continues), then the probed cycle; the preset
+    # itself has since adopted the lowt cycle, so the control is built from the cut schedule, not from it
+    base = CPU_TRAIN.cut_at(280_000)
+    cfg = replace(base, steps=300_000, restarts=base.restarts + ((280_000, 1e-4),), eval_every=0,
                   checkpoint_every=5_000)
     return replace(cfg, low_t=(280_000, 30, 0.5)) if variant == "lowt" else cfg
 
