@@ -132,15 +132,19 @@ SMOKE_TRAIN = TrainConfig(steps=40, batch=64, lr=1e-3, ema_warmup=10, checkpoint
 
 # cpu: chosen by measurement on the 2-core development machine (see models/README.md)
 CPU_MODEL = ModelConfig(width=256, depth=4, expansion=2, emb=256)
-# Five cosine cycles: 60k steps from lr 1e-3, then warm restarts at 3e-4 (40k steps),
-# 2e-4 (60k steps), 1e-4 (40k steps) and 1e-4 again (40k steps). The held-out errors of the orientation families
-# stopped falling once a cycle's lr dropped low and fell again after each restart
-# (models/README.md). Each earlier
-# cycle is exactly the schedule the committed checkpoint was trained under, so each new
-# cycle continued the previous checkpoint rather than retraining.
-CPU_TRAIN = TrainConfig(steps=280_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,
+# Seven cosine cycles: 60k steps from lr 1e-3, then warm restarts at 3e-4 (40k steps),
+# 2e-4 (60k steps), 1e-4 (40k steps) three times, and a last one at 1e-4 over 20k steps.
+# The held-out errors of the orientation families stopped falling once a cycle's lr
+# dropped low and fell again after each restart (models/README.md). The last cycle draws
+# half of each batch's noise levels from t < 30 (``low_t``): the ID study reads the score at
+# t = 15, and the probe in models/probes/low-t/ measured this cycle against a uniform one.
+# Each earlier cycle is exactly the schedule the committed checkpoint was trained under, so
+# each new cycle continued the previous checkpoint rather than retraining.
+CPU_TRAIN = TrainConfig(steps=300_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,
                         checkpoint_every=2_000, log_every=100, eval_every=10_000,
-                        restarts=((60_000, 3e-4), (100_000, 2e-4), (160_000, 1e-4), (200_000, 1e-4), (240_000, 1e-4)))
+                        restarts=((60_000, 3e-4), (100_000, 2e-4), (160_000, 1e-4), (200_000, 1e-4), (240_000, 1e-4),
+                                  (280_000, 1e-4)),
+                        low_t=(280_000, 30, 0.5))
 
 PRESETS: dict[str, Preset] = {
     "smoke": Preset("smoke", SMOKE_DATA, SMOKE_MODEL, SMOKE_TRAIN, eval_samples_per_target=2,
