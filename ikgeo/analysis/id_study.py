@@ -32,7 +32,7 @@ from ikgeo.analysis.intrinsic_dim import score_svd
 from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 
-__all__ = ["select_samples", "run_id_study", "valid_samples", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
+__all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
            "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
 
 # the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
@@ -97,15 +97,6 @@ def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
     share = np.cumsum(spectra, axis=1)
     share = share / share.max(axis=1, keepdims=True)
     return (share < ratio).sum(axis=1) + 1
-
-
-def valid_samples(robot, constraint, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Which model samples the neighbourhood baselines see: ``q`` (N,n) rad wrapped to (−π, π], and the mask
-    (N,) of those within ``VALID_POS_MM`` and ``VALID_ORN_DEG`` of ``constraint`` (a NaN error, that of a part
-    the family leaves free, passes)."""
-    q = robot.wrap(q)
-    pos, orn = constraint.errors(robot, q)
-    return q, (np.nan_to_num(pos) <= VALID_POS_MM) & (np.nan_to_num(orn) <= VALID_ORN_DEG)
 
 
 def _baselines(q: np.ndarray) -> dict[str, float]:
@@ -196,7 +187,10 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         base = {k: [] for k in ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")}
         valid_total = 0
         for i, tid in enumerate(tids):
-            qi, ok = valid_samples(robot, Constraint(fam, ev.target_p[tid], ev.target_R[tid]), qs[i])
+            con = Constraint(fam, ev.target_p[tid], ev.target_R[tid])
+            qi = robot.wrap(qs[i])
+            pos, orn = con.errors(robot, qi)
+            ok = (np.nan_to_num(pos) <= VALID_POS_MM) & (np.nan_to_num(orn) <= VALID_ORN_DEG)
             valid_total += int(ok.sum())
             for k, v in _baselines(qi[ok]).items():
                 base[k].append(v)
