@@ -50,6 +50,7 @@ training_hyperparameters:  # Table tab:training-hparams (shared by both arms; on
   cond_dropout: 0.10
   ema_decay: 0.9995
   ema_warmup: 1000
+  t_draw: uniform           # not in the table: the ε objective of Ho et al. (Appendix app:training) draws t uniformly
 
 panda_q7_interval: [-2.9671, 2.9671]   # Appendix "IK solver and solution recovery" (the URDF says ±2.8973)
 
