@@ -117,8 +117,6 @@ def training_settings(preset) -> list[tuple[str, str, str]]:
     uniform = f"uniform on {{0…{d.T - 1}}}"
     t_draw = uniform if t.low_t is None else (
         f"{uniform}; from step {t.low_t[0]:,} on, from {{0…{t.low_t[1] - 1}}} with probability {t.low_t[2]:g}")
-    if ref["t_draw"] != "uniform":
-        raise ValueError(f"paper.yaml: training_hyperparameters.t_draw must be 'uniform', got {ref['t_draw']!r}")
     return [
         ("hidden width", f"{ref['width']}", f"{m.width}"),
         ("residual blocks", f"{ref['depth']}", f"{m.depth}"),
@@ -134,7 +132,7 @@ def training_settings(preset) -> list[tuple[str, str, str]]:
         ("weight decay", f"{ref['weight_decay']:g}", f"{t.weight_decay:g}"),
         ("batch size", f"{ref['batch']}", f"{t.batch}"),
         ("training steps", f"{ref['steps']:,}", f"{t.steps:,}"),
-        ("training noise levels t (Ho et al.'s ε objective; not in the table)", f"uniform on {{0…{ref['T'] - 1}}}",
+        ("training noise levels t (Ho et al.'s ε objective; not in the table)", f"{ref['t_draw']} on {{0…{ref['T'] - 1}}}",
          t_draw),
         ("gradient clipping", f"{ref['grad_clip']:g}", f"{t.grad_clip:g}"),
         ("condition dropout", f"{ref['cond_dropout']:.2f}", f"{t.cond_dropout:.2f}"),
