@@ -66,9 +66,7 @@ def valid_clouds(robot, tm, ev, targets: int, samples: int = 400) -> list[np.nda
         tids = np.flatnonzero(ev.target_family == fi)[:targets]
         qs = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], samples, 0)
         for tid, q in zip(tids, qs):
-            q = robot.wrap(q)
-            pos, orn = Constraint(fam, ev.target_p[tid], ev.target_R[tid]).errors(robot, q)
-            ok = (np.nan_to_num(pos) <= id_study.VALID_POS_MM) & (np.nan_to_num(orn) <= id_study.VALID_ORN_DEG)
+            q, ok = id_study.valid_samples(robot, Constraint(fam, ev.target_p[tid], ev.target_R[tid]), q)
             cloud = np.unique(np.round(q[ok], 9), axis=0)
             if len(cloud) >= 12:
                 clouds.append(cloud)

@@ -12,7 +12,7 @@ from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
-__all__ = ["robot_colour", "shades", "id_bars", "score_spectra", "score_anatomy", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
+__all__ = ["robot_colour", "shades", "id_bars", "id_seed_spread", "score_spectra", "score_anatomy", "id_sweep", "interp_sweep", "interp_gap", "interp_paths",
            "se3_branch", "id_vs_interp", "size_sweep", "learning_curves", "sample_starts", "dataset_overview", "paper_ratios", "training_history",
            "width_probe", "overview"]
 
@@ -90,6 +90,35 @@ def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10
     top = max([a for a in analytic] + [result["families"][f]["ci"][e][1] for f in fams for e in estimators
                                         if result["families"][f]["ci"][e][1] == result["families"][f]["ci"][e][1]])
     ax.set_ylim(0, top + 1)
+    fig.tight_layout()
+    return fig
+
+
+def id_seed_spread(result: dict, estimator: str = "score_svd_dagger"):
+    """How the ID study's estimate moves when it is redrawn: per family, one disc per value the redraws'
+    medians over targets took (area ∝ how many draws, count written beside it), the study's own draw as a cross
+    and the analytic n − k as a grey bar (``families.<family>.seed_spread`` of ``intrinsic_dim.json``)."""
+    robot = result["params"]["robot"]
+    fams = FAMILY_NAMES
+    fig, ax = plt.subplots(figsize=(8.0, 2.6))
+    col = robot_colour(robot)
+    draws = result["params"]["spread_draws"]
+    for x, f in enumerate(fams):
+        e = result["families"][f]
+        ax.plot([x - 0.3, x + 0.3], [e["analytic_id"]] * 2, color="0.6", lw=3, solid_capstyle="butt",
+                label="analytic n − k" if x == 0 else None)
+        values, counts = np.unique(np.asarray(e["seed_spread"][estimator], dtype=float), return_counts=True)
+        ax.scatter([x] * len(values), values, s=240 * counts / max(draws, 1), color=col, alpha=0.6, lw=0,
+                   label=f"redraws ({draws})" if x == 0 else None)
+        for v, c in zip(values, counts):
+            ax.annotate(str(c), (x, v), xytext=(7, -3), textcoords="offset points", fontsize=6)
+        ax.scatter([x], [e[estimator]], marker="x", color="k", s=18, lw=1, label="the study's draw" if x == 0 else None)
+    ax.set_xticks(np.arange(len(fams)), [FAMILIES[f].label for f in fams], rotation=15)
+    ax.set_ylabel(f"{ESTIMATOR_LABELS[estimator]} (median over targets)")
+    ax.set_title(f"{ROBOTS[robot].label}: {ESTIMATOR_LABELS[estimator]} over {draws} redraws of samples and "
+                 f"perturbations (t = {result['params']['t']}, K = {result['params']['K']})", fontsize=9)
+    ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
+    ax.legend(ncol=3, fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.42))
     fig.tight_layout()
     return fig
 

@@ -169,3 +169,36 @@ def test_local_pca_reads_a_flat_disc_as_two_dimensional():
     basis = np.linalg.qr(rng.normal(size=(6, 2)))[0].T  # (2,6) orthonormal rows
     q = rng.uniform(-1, 1, size=(300, 2)) @ basis
     assert np.all(local_pca_dimensions(local_pca_spectra(q, 20), 0.99) == 2)
+
+
+def test_valid_samples_wraps_and_keeps_only_samples_near_the_constraint(robot, rng):
+    """The baselines' validity rule: a configuration on the manifold (shifted by 2π) passes, wrapped back to
+    its in-limit representative; one 0.3 rad off in every joint fails; a family that leaves the orientation free ignores it."""
+    import ikgeo
+    from ikgeo.analysis.id_study import valid_samples
+
+    q = robot.random_configurations(2, rng)
+    p, R = robot.fk(q[0])
+    wrapped, ok = valid_samples(robot, ikgeo.Constraint("se3", p, R), np.stack([q[0] + 2 * np.pi, q[0] + 0.3]))
+    assert ok.tolist() == [True, False]
+    np.testing.assert_allclose(wrapped[0], q[0], atol=1e-9)
+    p1, _ = robot.fk(q[1])
+    _, ok = valid_samples(robot, ikgeo.Constraint("position", p1, R), q[1:])  # R is not q[1]'s orientation
+    assert ok.tolist() == [True]
+
+
+def test_draw_streams_are_distinct_per_family_draw_and_perturbation_setting():
+    """The ID study's random streams: reproducible from their seed, and different for another family, another
+    draw, or (for the perturbations only) another t or K."""
+    from ikgeo.analysis.id_study import draw_streams
+
+    def first(family, draw, t, K):
+        picks, perturbations = draw_streams(0, family, draw, t, K)
+        return picks.integers(1 << 30), torch.randint(1 << 30, (1,), generator=perturbations).item()
+
+    base = first("plane", 0, 15, 50)
+    assert first("plane", 0, 15, 50) == base
+    for other in (first("line", 0, 15, 50), first("plane", 1, 15, 50)):
+        assert other[0] != base[0] and other[1] != base[1]
+    for other in (first("plane", 0, 25, 50), first("plane", 0, 15, 64)):
+        assert other[0] == base[0] and other[1] != base[1]  # the same samples, new perturbations

@@ -46,6 +46,26 @@ def test_studies_accept_another_model(smoke):
     assert json.dumps(a["families"]) == json.dumps(b["families"])
 
 
+def test_id_estimates_do_not_depend_on_what_ran_before_them(smoke):
+    """Each family's draws are its own: other sweep lists leave every estimate and redraw unchanged (with one
+    generator shared by the whole study, they changed the draws of every later family), and a sweep point at the
+    study's own t or K repeats its estimate."""
+    kw = {"t": 10, "K": 30, "baseline_samples": 20, "spread_draws": 2, "model": smoke, "write": False,
+          "progress": False}
+    a = run_id_study("ur5", "smoke", t_sweep=(5, 10), K_sweep=(8, 30), **kw)
+    b = run_id_study("ur5", "smoke", t_sweep=(10, 40, 60), K_sweep=(30,), **kw)
+    for fam, e in a["families"].items():
+        for key in ("score_svd", "score_svd_dagger"):
+            assert e["per_target"][key] == b["families"][fam]["per_target"][key], (fam, key)
+            assert e["seed_spread"][key] == b["families"][fam]["seed_spread"][key], (fam, key)
+            assert a["t_sweep"]["families"][fam][key][1]["median"] == e[key], (fam, key)
+            assert b["K_sweep"]["families"][fam][key][0]["median"] == e[key], (fam, key)
+        assert len(e["seed_spread"]["score_svd_dagger"]) == 2
+        assert e["seed_spread"]["exact_draws"] == sum(v == e["analytic_id"] for v in e["seed_spread"]["score_svd_dagger"])
+    with pytest.raises(ValueError, match="spread_draws must be ≥ 0"):
+        run_id_study("ur5", "smoke", **{**kw, "spread_draws": -1})
+
+
 def test_a_model_of_the_wrong_shape_is_refused(smoke):
     with pytest.raises(ValueError, match="dim = 2n = 14 for panda"):
         model_for("panda", "smoke", smoke)

@@ -12,7 +12,7 @@ from conftest import smoke_environment
 # small papermill parameters per section, so each smoke page runs in seconds
 SMOKE_PARAMETERS = {"dataset": {"rank_samples": 3, "flange_samples": 500},
                     "diffusion": {"train_targets": 2, "samples_per_target": 2},
-                    "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30},
+                    "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30, "spread_draws": 5},
                     "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1},
                     "training_history": {"study_parameters": {
                         "intrinsic_dim": {"baseline_samples": 20, "t_sweep": [5, 15], "K_sweep": [10, 30]},
@@ -48,11 +48,11 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         assert "remove-cell" in injected.metadata["tags"]
         assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
                                                  "mle_nn10", "pca90", "pca99", "twonn", "exact_fraction",
-                                                 "score_anatomy"}
+                                                 "score_anatomy", "seed_spread"}
         anatomy = res["families"]["plane"]["score_anatomy"]
         assert len(anatomy["constraint_rows"]) == 1 and len(anatomy["tangent"]) == 5  # UR5 plane: k = 1, n − k = 5
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == {"dataset": 1, "diffusion": 2, "intrinsic_dimension": 5, "interpolation": 5, "size_ablation": 1,
+    assert pngs == {"dataset": 1, "diffusion": 2, "intrinsic_dimension": 6, "interpolation": 5, "size_ablation": 1,
                     "training_history": 1}[section]
     if section == "diffusion":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").read_text())

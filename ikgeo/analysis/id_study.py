@@ -16,8 +16,15 @@ Results are written to ``results/<preset>/<robot>/intrinsic_dim.json``; keys:
   ``ideal_normal`` = 1/√(1−ᾱ_t), the RMS of an exact score along a normal direction),
   ``ci`` (95 % bootstrap CIs of the median over targets), ``spectrum_mean`` /
   ``spectrum_sd`` (n,), ``valid_fraction`` (of model samples used by the baselines);
+  ``seed_spread``: the estimate redrawn ``spread_draws`` times (new analytic samples and new perturbations,
+  the same t and K): ``score_svd`` and ``score_svd_dagger`` (the median over targets of each draw) and
+  ``exact_draws`` (draws whose Score-SVD† median equals ``analytic_id``);
 * ``t_sweep`` / ``K_sweep``: ``values`` and, per family, ``score_svd`` / ``score_svd_dagger``
   {median, q25, q75} over targets at each value.
+
+Random draws: every draw has its own stream, seeded by (``seed``, family, what is drawn, which draw, and for
+perturbations t and K; :func:`draw_streams`), so no family's estimate depends on which families or sweep values
+were computed before it, and the sweeps at the study's own t (or K) repeat its estimate exactly.
 """
 
 from __future__ import annotations
@@ -32,7 +39,7 @@ from ikgeo.analysis.intrinsic_dim import score_svd
 from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 
-__all__ = ["select_samples", "run_id_study", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
+__all__ = ["select_samples", "run_id_study", "valid_samples", "draw_streams", "SPREAD_DRAWS", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
            "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
 
 # the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
@@ -46,6 +53,20 @@ VALID_POS_MM = 20.0
 VALID_ORN_DEG = 5.0
 # neighbourhood size of the local-PCA baselines
 LOCAL_PCA_NEIGHBOURS = 20
+# how many times the Score-SVD estimate is redrawn (samples and perturbations) to show its spread
+SPREAD_DRAWS = 20
+# what a stream draws (the second entry of its seed)
+_SAMPLES, _PERTURBATIONS = 0, 1
+
+
+def draw_streams(seed: int, family: str, draw: int, t: int, K: int) -> tuple[np.random.Generator, torch.Generator]:
+    """The two random streams of one Score-SVD estimate: the numpy generator that picks the analytic samples
+    (seeded by ``seed``, the family and ``draw``: 0 is the study's own draw, 1 … the spread's) and the torch
+    generator of the perturbations (seeded by those and ``t``, ``K``), both from ``numpy.random.SeedSequence``."""
+    fi = FAMILY_NAMES.index(family)
+    samples = np.random.default_rng(np.random.SeedSequence([seed, fi, _SAMPLES, draw]))
+    state = np.random.SeedSequence([seed, fi, _PERTURBATIONS, draw, t, K]).generate_state(2, np.uint32)
+    return samples, torch.Generator().manual_seed(int(state[0]) << 32 | int(state[1]))
 
 
 def select_samples(ev, family: str, targets: int, per_target: int, rng: np.random.Generator):
@@ -99,6 +120,15 @@ def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
     return (share < ratio).sum(axis=1) + 1
 
 
+def valid_samples(robot, constraint, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which model samples the neighbourhood baselines see: ``q`` (N,n) rad wrapped to (−π, π], and the mask
+    (N,) of those within ``VALID_POS_MM`` and ``VALID_ORN_DEG`` of ``constraint`` (a NaN error, that of a part
+    the family leaves free, passes)."""
+    q = robot.wrap(q)
+    pos, orn = constraint.errors(robot, q)
+    return q, (np.nan_to_num(pos) <= VALID_POS_MM) & (np.nan_to_num(orn) <= VALID_ORN_DEG)
+
+
 def _baselines(q: np.ndarray) -> dict[str, float]:
     """Neighbourhood estimates of one point cloud q (N,n) in joint space: MLE and TwoNN from scikit-dimension,
     local PCA batched (:func:`local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``)."""
@@ -120,22 +150,43 @@ def _baselines(q: np.ndarray) -> dict[str, float]:
     return out
 
 
-def _sweep(tm, x0, c, values, t, K, which: str, gen) -> dict:
-    """Score-SVD estimates (per target median over samples) at each t or K value."""
+def _sweep(tm, x0, c, values, t, K, which: str, seed: int, family: str) -> dict:
+    """Score-SVD estimates (per target median over samples) at each t or K value, each with the perturbations
+    of its own (t, K) (:func:`draw_streams`, draw 0)."""
     T, S, d = x0.shape
     out = {"score_svd": [], "score_svd_dagger": []}
     for v in values:
-        res = score_svd(tm.denoiser, tm.schedule, x0.reshape(-1, d), c.reshape(-1, c.shape[-1]),
-                        t=v if which == "t" else t, K=v if which == "K" else K, generator=gen)
-        for key, name in (("d_score_svd", "score_svd"), ("d_score_svd_dagger", "score_svd_dagger")):
-            per_target = np.median(res[key].reshape(T, S), axis=1)
+        tv, Kv = (v, K) if which == "t" else (t, v)
+        res = score_svd(tm.denoiser, tm.schedule, x0.reshape(-1, d), c.reshape(-1, c.shape[-1]), t=tv, K=Kv,
+                        generator=draw_streams(seed, family, 0, tv, Kv)[1])
+        for name, per_target in _target_medians(res, T).items():
             q25, med, q75 = np.percentile(per_target, [25, 50, 75])
             out[name].append({"median": float(med), "q25": float(q25), "q75": float(q75)})
     return out
 
 
+def _estimate(tm, ev, family: str, targets: int, per_target: int, t: int, K: int, seed: int, draw: int):
+    """One Score-SVD estimate of ``family`` on its first ``targets`` held-out targets: the target indices
+    (T,), analytic samples q (T,S,n) rad, their encodings x0 (T,S,2n), conditions c (T,S,15) and
+    :func:`ikgeo.analysis.intrinsic_dim.score_svd`'s result, from the streams of ``draw`` (:func:`draw_streams`)."""
+    picks, perturbations = draw_streams(seed, family, draw, t, K)
+    tids, q = select_samples(ev, family, targets, per_target, picks)
+    T, S, n = q.shape
+    x0 = tm.normalizer.encode(q.reshape(-1, n)).reshape(T, S, -1)
+    c = torch.as_tensor(ev.target_condition[tids], dtype=torch.float32)[:, None].expand(T, S, 15)
+    res = score_svd(tm.denoiser, tm.schedule, x0.reshape(T * S, -1), c.reshape(T * S, 15), t=t, K=K,
+                    generator=perturbations)
+    return tids, q, x0, c, res
+
+
+def _target_medians(res: dict, T: int) -> dict[str, np.ndarray]:
+    """Per-target medians (T,) over samples of both Score-SVD estimates."""
+    return {name: np.median(res[f"d_{name}"].reshape(T, -1), axis=1) for name in ("score_svd", "score_svd_dagger")}
+
+
 def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t_sweep=T_SWEEP, K_sweep=K_SWEEP,
-                 baseline_samples: int = 400, model=None, write: bool = True, progress: bool = True) -> dict:
+                 baseline_samples: int = 400, spread_draws: int = SPREAD_DRAWS, model=None, write: bool = True,
+                 progress: bool = True) -> dict:
     """Every number of the ID section for one robot; written to results/<preset>/<robot>/intrinsic_dim.json.
 
     ``model``: a :class:`ikgeo.diffusion.TrainedModel` to analyse instead of the preset's checkpoint
@@ -152,45 +203,39 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
     tm = model_for(robot, preset, model)
-    for name, v in (("t", t), ("K", K)):
+    for name, v in (("t", t), ("K", K), ("spread_draws", spread_draws)):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
             raise ValueError(f"{name} must be an integer, got {v!r}")
+    if spread_draws < 0:
+        raise ValueError(f"spread_draws must be ≥ 0 (0: no spread), got {spread_draws}")
     if not 1 <= t <= tm.schedule.T - 1:
         raise ValueError(f"t must be in 1…{tm.schedule.T - 1}, got {t}")
     if K < 1:
         raise ValueError(f"K must be a positive integer, got {K}")
     ev = data.build(robot, preset, "eval", progress=progress)
-    rng = np.random.default_rng(seed)
-    gen = torch.Generator().manual_seed(seed)
     dp = preset.data
     result = {"params": {"robot": robot.name, "preset": preset.name, "t": int(t), "K": int(K), "seed": seed,
                          "targets_per_family": dp.id_targets, "samples_per_target": dp.id_samples_per_target,
-                         "baseline_samples_per_target": baseline_samples, "checkpoint_step": tm.step,
+                         "baseline_samples_per_target": baseline_samples, "spread_draws": spread_draws,
+                         "checkpoint_step": tm.step,
                          "valid_pos_mm": VALID_POS_MM, "valid_orn_deg": VALID_ORN_DEG},
               "families": {}, "t_sweep": {"values": list(t_sweep), "families": {}},
               "K_sweep": {"values": list(K_sweep), "families": {}}}
     for fam in tqdm(FAMILY_NAMES, desc=f"ID {robot.name}", disable=not progress):
-        tids, q = select_samples(ev, fam, dp.id_targets, dp.id_samples_per_target, rng)
+        tids, q, x0, c, res = _estimate(tm, ev, fam, dp.id_targets, dp.id_samples_per_target, t, K, seed, 0)
         T, S, n = q.shape
-        x0 = tm.normalizer.encode(q.reshape(-1, n)).reshape(T, S, -1)
-        c = torch.as_tensor(ev.target_condition[tids], dtype=torch.float32)[:, None].expand(T, S, 15)
-        res = score_svd(tm.denoiser, tm.schedule, x0.reshape(T * S, -1), c.reshape(T * S, 15), t=t, K=K, generator=gen)
         c0 = Constraint(fam, ev.target_p[tids[0]], ev.target_R[tids[0]])
         analytic = robot.n - int(np.linalg.matrix_rank(c0.jacobian(robot, q[0, 0]), tol=1e-6))
         D = np.concatenate([Constraint(fam, ev.target_p[tid], ev.target_R[tid]).jacobian(robot, q[i])
                             for i, tid in enumerate(tids)])  # (T·S,k,n), one batched call per target
         anatomy = score_anatomy(res["score_matrix"], q.reshape(-1, n), D, tm.normalizer.std)
-        per_target = {"score_svd": np.median(res["d_score_svd"].reshape(T, S), axis=1),
-                      "score_svd_dagger": np.median(res["d_score_svd_dagger"].reshape(T, S), axis=1)}
+        per_target = _target_medians(res, T)
         # baselines on valid model samples, per target
         qs = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], baseline_samples, seed)
         base = {k: [] for k in ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")}
         valid_total = 0
         for i, tid in enumerate(tids):
-            con = Constraint(fam, ev.target_p[tid], ev.target_R[tid])
-            qi = robot.wrap(qs[i])
-            pos, orn = con.errors(robot, qi)
-            ok = (np.nan_to_num(pos) <= VALID_POS_MM) & (np.nan_to_num(orn) <= VALID_ORN_DEG)
+            qi, ok = valid_samples(robot, Constraint(fam, ev.target_p[tid], ev.target_R[tid]), qs[i])
             valid_total += int(ok.sum())
             for k, v in _baselines(qi[ok]).items():
                 base[k].append(v)
@@ -209,9 +254,14 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
             **{key: np.median(anatomy[key], axis=0).tolist() for key in ("constraint_rows", "off_torus", "tangent")},
             "contrast": float(np.median(contrast)) if np.isfinite(contrast).all() else None,
             "ideal_normal": float(1 / (1 - tm.schedule.alpha_bar[t]) ** 0.5)}
+        draws = [{k: float(np.median(v)) for k, v in _target_medians(
+            _estimate(tm, ev, fam, dp.id_targets, dp.id_samples_per_target, t, K, seed, draw)[-1], T).items()}
+            for draw in range(1, spread_draws + 1)]
+        entry["seed_spread"] = {**{k: [d[k] for d in draws] for k in ("score_svd", "score_svd_dagger")},
+                                "exact_draws": sum(d["score_svd_dagger"] == analytic for d in draws)}
         result["families"][fam] = entry
-        result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", gen)
-        result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", gen)
+        result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", seed, fam)
+        result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", seed, fam)
     if write:
         from ikgeo.paths import write_results
 

@@ -30,7 +30,8 @@ Keys:
   it free), beside ``paper_<metric>``;
 * ``intrinsic_dim.<family>``: ``analytic_id``, and per step ``score_svd``, ``score_svd_dagger`` (medians over
   targets), ``exact_fraction`` (share of the individual samples whose Score-SVD† equals n − k),
-  ``exact_targets`` (targets whose median Score-SVD† equals it) and ``targets``;
+  ``exact_targets`` (targets whose median Score-SVD† equals it) and ``targets``, ``exact_draws`` (of the ID
+  study's ``spread_draws`` redraws of the estimate, those whose median equals it; its ``seed_spread``);
 * ``interpolation.<family>``: per step ``t_bar``, ``pos_mm`` and ``orn_deg`` (medians of the linear paths,
   null where free), ``tau_med`` and ``rho_med``;
 * ``verdicts``: per step, the scorecard's verdicts (:mod:`ikgeo.analysis.scorecard`) on that step's three
@@ -184,6 +185,7 @@ def _reuse(preset, robot: str, step: int, seed: int):
     same = [sm["checkpoint_step"] == step, sm["samples_per_target"] == d_sm["samples_per_target"],
             idp["checkpoint_step"] == step, idp["seed"] == seed, idp["t"] == d_id["t"], idp["K"] == d_id["K"],
             idp["baseline_samples_per_target"] == d_id["baseline_samples"],
+            idp.get("spread_draws") == d_id["spread_draws"],
             out["intrinsic_dim"]["t_sweep"]["values"] == list(d_id["t_sweep"]),
             out["intrinsic_dim"]["K_sweep"]["values"] == list(d_id["K_sweep"]),
             inp["checkpoint_step"] == step, inp["seed"] == seed, inp["t_bar"] == d_in["t_bar"],
@@ -353,7 +355,9 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
             "score_svd_dagger": [e["score_svd_dagger"] for e in ids],
             "exact_fraction": [e["exact_fraction"] for e in ids],
             "exact_targets": [exact_targets(e) for e in ids],
-            "targets": len(ids[0]["per_target"]["score_svd_dagger"])}
+            "targets": len(ids[0]["per_target"]["score_svd_dagger"]),
+            "exact_draws": [e["seed_spread"]["exact_draws"] for e in ids],
+            "spread_draws": per_step[-1]["intrinsic_dim"]["params"]["spread_draws"]}
         ins = [r["interpolation"]["families"][fam] for r in per_step]
         out["interpolation"][fam] = {
             "t_bar": [e["t_bar"] for e in ins],
