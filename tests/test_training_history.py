@@ -111,7 +111,7 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
     preset = get_preset("smoke")
     stub = {"samples": {"checkpoint_step": 40, "samples_per_target": 10, "families": {}},
             "intrinsic_dim": {"params": {"checkpoint_step": 40, "seed": 0, "t": 15, "K": 50,
-                                         "baseline_samples_per_target": 400},
+                                         "baseline_samples_per_target": 400, "spread_draws": 20},
                               "t_sweep": {"values": [1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99]},
                               "K_sweep": {"values": [2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100]}},
             "interpolation": {"params": {"checkpoint_step": 40, "seed": 0, "t_bar": "auto", "n_alpha": 21,
@@ -127,6 +127,9 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
         write_results("smoke", "ur5", "intrinsic_dim", {**stub["intrinsic_dim"],
                                                          "params": {**stub["intrinsic_dim"]["params"], "t": 25}})
         assert _reuse(preset, "ur5", 40, seed=0) is None  # a page rerun at t = 25 is not the default study
+        write_results("smoke", "ur5", "intrinsic_dim", {**stub["intrinsic_dim"], "params": {
+            **stub["intrinsic_dim"]["params"], "spread_draws": 0}})
+        assert _reuse(preset, "ur5", 40, seed=0) is None  # … nor one without the redraws
     finally:
         for name, res in saved.items():
             if res is not None:
