@@ -39,8 +39,8 @@ from ikgeo.analysis.intrinsic_dim import score_svd
 from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 
-__all__ = ["select_samples", "run_id_study", "valid_samples", "draw_streams", "SPREAD_DRAWS", "T_SWEEP", "K_SWEEP", "VALID_POS_MM", "VALID_ORN_DEG",
-           "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
+__all__ = ["select_samples", "run_id_study", "valid_samples", "draw_streams", "SPREAD_DRAWS", "T_SWEEP", "K_SWEEP",
+           "VALID_POS_MM", "VALID_ORN_DEG", "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
 
 # the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
 ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD", "mle_nn10": "MLE (NN=10)",
