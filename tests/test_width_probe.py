@@ -77,6 +77,8 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
         assert row["probe"] == match[0]["ratio"] and len(row["probe"]) == 2 and len(row["base"]) == 1
     for fam, e in res["intrinsic_dim"].items():
         assert e["exact_targets"]["probe"] == direct["intrinsic_dim"][fam]["exact_targets"]
+        assert e["exact_draws"]["probe"] == direct["intrinsic_dim"][fam]["exact_draws"]
+        assert len(e["exact_draws"]["base"]) == 1 and e["spread_draws"] == direct["intrinsic_dim"][fam]["spread_draws"]
     assert res["verdicts"]["probe"] == direct["verdicts"]
 
     import matplotlib

@@ -18,8 +18,9 @@ Keys:
   (of each ``ema.pt``);
 * ``ratios``: per error the paper reports (section, family, metric, ``paper``): ``base`` (this run ÷ paper at each
   of the history's steps) and ``probe`` (the probe's, at each of its steps);
-* ``intrinsic_dim.<family>``: ``analytic_id``, ``targets``, and ``exact_targets`` / ``score_svd_dagger`` for
-  ``base`` and ``probe`` (per step of each);
+* ``intrinsic_dim.<family>``: ``analytic_id``, ``targets``, ``spread_draws``, and ``exact_targets`` /
+  ``score_svd_dagger`` / ``exact_draws`` (of the ID study's redraws, those exact) for ``base`` and ``probe`` (per
+  step of each);
 * ``verdicts``: ``base`` and ``probe`` (per step of each), the scorecard's verdicts.
 """
 
@@ -140,7 +141,10 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
                                    "exact_targets": {"base": e["exact_targets"],
                                                      "probe": probe["intrinsic_dim"][fam]["exact_targets"]},
                                    "score_svd_dagger": {"base": e["score_svd_dagger"],
-                                                        "probe": probe["intrinsic_dim"][fam]["score_svd_dagger"]}}
+                                                        "probe": probe["intrinsic_dim"][fam]["score_svd_dagger"]},
+                                   "spread_draws": e["spread_draws"],
+                                   "exact_draws": {"base": e["exact_draws"],
+                                                   "probe": probe["intrinsic_dim"][fam]["exact_draws"]}}
                              for fam, e in base["intrinsic_dim"].items()},
            "verdicts": {"base": base["verdicts"], "probe": probe["verdicts"]}}
     if write:
