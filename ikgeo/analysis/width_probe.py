@@ -126,6 +126,10 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     base_meta = json.loads((model_dir(robot.name, preset.name) / "meta.json").read_text())
     n_base, n_probe = base_meta["parameters"], meta["parameters"]
     probe_ratios = {(r["section"], r["family"], r["metric"]): r["ratio"] for r in probe["ratios"]}
+
+    def side_by_side(fam, key):  # one ID count per checkpoint of each network
+        return {"base": base["intrinsic_dim"][fam][key], "probe": probe["intrinsic_dim"][fam][key]}
+
     out = {"params": {"robot": robot.name, "preset": preset.name, "seed": seed, "study_parameters": kw,
                       "base_model": base_meta["model_config"], "probe_model": meta["model_config"],
                       "base_parameters": n_base, "probe_parameters": n_probe,
@@ -138,13 +142,8 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
                        "probe": probe_ratios.get((r["section"], r["family"], r["metric"]), [None] * len(cks))}
                       for r in base["ratios"]],
            "intrinsic_dim": {fam: {"analytic_id": e["analytic_id"], "targets": e["targets"],
-                                   "exact_targets": {"base": e["exact_targets"],
-                                                     "probe": probe["intrinsic_dim"][fam]["exact_targets"]},
-                                   "score_svd_dagger": {"base": e["score_svd_dagger"],
-                                                        "probe": probe["intrinsic_dim"][fam]["score_svd_dagger"]},
-                                   "spread_draws": e["spread_draws"],
-                                   "exact_draws": {"base": e["exact_draws"],
-                                                   "probe": probe["intrinsic_dim"][fam]["exact_draws"]}}
+                                   **{k: side_by_side(fam, k) for k in ("exact_targets", "score_svd_dagger")},
+                                   "spread_draws": e["spread_draws"], "exact_draws": side_by_side(fam, "exact_draws")}
                              for fam, e in base["intrinsic_dim"].items()},
            "verdicts": {"base": base["verdicts"], "probe": probe["verdicts"]}}
     if write:
