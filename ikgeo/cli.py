@@ -306,8 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "the history pages measure each checkpoint (same seed and study parameters) and set it beside "
                     "results/<preset>/<robot>/training_history.json (run `history` first). Writes "
                     "results/<preset>/<robot>/width_probe.json. At cpu: a 4.16M-parameter network, about 85 minutes "
-                    "on two threads for the first 60,000 steps and 52 for the next 40,000, then 10 to 12 minutes "
-                    "to measure each new cycle end.")
+                    "on two threads for the first 60,000 steps, 52 for the next 40,000 and 147 for the 60,000 after "
+                    "that (a slower machine), then 10 to 24 minutes to measure each new cycle end.")
     wp.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
     wp.add_argument("--preset", choices=sorted(__import__("ikgeo.presets").presets.WIDTH_PROBES), default="cpu",
                     help="whose probe (default: cpu)")

@@ -210,10 +210,11 @@ class WidthProbe:
 # cpu: 384 wide (4.16M parameters against 1.85M), the widest size that trains the 60,000 steps of the first
 # cycle within a session on this machine: 12.7 bare steps/s with two torch threads, 7.1 with one (256 wide:
 # 23.4 and 13.2; measured in one process, models/README.md). Trained to the first cycle end, 60,000 steps, then
-# through the second to 100,000, where its training work (parameters × steps) is 93 % of the run's at 240,000.
+# through the second to 100,000, where its training work (parameters × steps) is 93 % of the run's at 240,000,
+# then through the third to 160,000 (120 % of the run's work at its last step, 300,000).
 WIDTH_PROBES: dict[str, WidthProbe] = {
     "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
-    "cpu": WidthProbe(model=ModelConfig(width=384, depth=4, expansion=2, emb=384), steps=100_000),
+    "cpu": WidthProbe(model=ModelConfig(width=384, depth=4, expansion=2, emb=384), steps=160_000),
 }
 
 
