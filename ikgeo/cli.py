@@ -253,7 +253,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr = sub.add_parser(
         "train", help="train the diffusion model of one robot (resumable)",
         description="Train the conditional denoiser on the robot's training set (all seven families, stratified). "
-                    "Writes models/<robot>-<preset>/: ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt "
+                    "Writes the robot's run folder, models/<robot>-<preset>/ (models/<robot>-<preset>-w<width>/ for a "
+                    "robot whose run sets its own network, as the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS): ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt "
                     "(full state, every checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and "
                     "meta.json. Override the directory root with $IKGEO_MODELS.")
     tr.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
@@ -282,7 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
     sm.set_defaults(func=_samples)
     hi = sub.add_parser(
         "history", help="measure every committed checkpoint of a run (what more training buys)",
-        description="Read each checkpoint of models/<robot>-<preset>/ from the git history (the same run: robot, "
+        description="Read each checkpoint of the robot's run folder (models/<robot>-<preset>/, or …-w<width>/) from the git history (the same run: robot, "
                     "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
                     "the final one: samples.json, the ID study and the interpolation study, then the summary "
                     "page's tests. Writes results/<preset>/<robot>/training_history.json. About 30 minutes per "
@@ -351,7 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                      + " (summary reads the others' results files)")
     run.add_argument("--retrain", action="store_true",
                      help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
-                          "exists; overwrites models/<robot>-<preset>/) instead of using the committed checkpoints")
+                          "exists; overwrites the robots' run folders under models/) instead of using the committed checkpoints")
     run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))")

@@ -660,7 +660,7 @@ def width_probe(probe: dict, factor: float = 2.0):
     ax.set_ylabel("targets with Score-SVD† = n − k")
     ax.set_title("intrinsic dimension", fontsize=9, pad=10)
     _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
-    fig.suptitle(f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide probe at "
+    fig.suptitle(f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide network at "
                  f"step{'s' if len(p['probe_steps']) > 1 else ''} " + ", ".join(f"{s:,}" for s in p["probe_steps"])
                  + " (open markers)", fontsize=9)
     fig.tight_layout()

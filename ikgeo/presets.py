@@ -8,14 +8,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 
 from ikgeo._checks import check_choice
 from ikgeo.diffusion.model import ModelConfig
 from ikgeo.diffusion.schedule import Schedule
 from ikgeo.diffusion.train import TrainConfig
 
-__all__ = ["FamilySampling", "DataPreset", "Preset", "PRESETS", "get_preset", "content_hash", "AblationSettings",
+__all__ = ["FamilySampling", "DataPreset", "RobotRun", "Preset", "PRESETS", "get_preset", "content_hash", "AblationSettings",
            "ABLATIONS", "WidthProbe", "WIDTH_PROBES"]
 
 
@@ -60,8 +60,23 @@ class DataPreset:
 
 
 @dataclass(frozen=True)
+class RobotRun:
+    """One robot's run at a preset that departs from the preset's network: ``model`` replaces the preset's
+    :class:`ModelConfig`, and the preset's schedule is cut at the cycle end ``steps``
+    (:meth:`TrainConfig.cut_at`: the same learning rate at every step before it). The run lives in
+    ``models/<robot>-<preset>-w<width>/``."""
+
+    model: ModelConfig
+    steps: int
+
+
+@dataclass(frozen=True)
 class Preset:
-    """A named preset: data, diffusion schedule, network sizes and training settings."""
+    """A named preset: data, diffusion schedule, network sizes and training settings.
+
+    ``robot_runs``: (robot, :class:`RobotRun`) pairs for the robots whose run departs from ``model`` and
+    ``train``; :meth:`for_robot` gives the preset a robot is trained and read with.
+    """
 
     name: str
     data: DataPreset
@@ -71,6 +86,21 @@ class Preset:
     seed: int = 0
     eval_samples_per_target: int = 10  # DDIM samples per held-out target for sample-error tables
     notes: str = field(default="", compare=False)
+    robot_runs: tuple[tuple[str, RobotRun], ...] = field(default=(), metadata={"omit_if_default": True})
+
+    def for_robot(self, robot: str) -> Preset:
+        """This preset as ``robot``'s run uses it: its :class:`RobotRun`'s network and schedule cut, if it has
+        one, and ``robot_runs`` emptied (so a robot without one gets the preset's own settings and hash)."""
+        run = dict(self.robot_runs).get(robot)
+        if run is None:
+            return replace(self, robot_runs=())
+        return replace(self, model=run.model, train=self.train.cut_at(run.steps), robot_runs=())
+
+    def run_folder(self, robot: str) -> str:
+        """The folder name of ``robot``'s run under ``models/``: ``<robot>-<preset>``, with ``-w<width>`` when
+        its :class:`RobotRun` sets another network."""
+        run = dict(self.robot_runs).get(robot)
+        return f"{robot}-{self.name}" + (f"-w{run.model.width}" if run is not None else "")
 
 
 def content_hash(obj) -> str:
@@ -146,12 +176,20 @@ CPU_TRAIN = TrainConfig(steps=300_000, batch=512, lr=1e-3, lr_schedule="cosine",
                                   (280_000, 1e-4)),
                         low_t=(280_000, 30, 0.5))
 
+# The Franka's cpu run is 384 wide (4.16M parameters) and stops at the third cycle end, 160,000 steps. It was
+# trained as the width probe below; at 160k its held-out and paper-reported errors were all lower than the
+# 256-wide run's at 300k, and Score-SVD† read n − k on all seven Franka conditions, where the 256-wide run
+# read 4 against 3 on Line + Orientation from 240k on (results/cpu/panda/width_probe.json, models/README.md).
+CPU_WIDE_MODEL = ModelConfig(width=384, depth=4, expansion=2, emb=384)
+CPU_ROBOT_RUNS = (("panda", RobotRun(model=CPU_WIDE_MODEL, steps=160_000)),)
+
 PRESETS: dict[str, Preset] = {
     "smoke": Preset("smoke", SMOKE_DATA, SMOKE_MODEL, SMOKE_TRAIN, eval_samples_per_target=2,
                     notes="tests only: the whole pipeline in seconds; numbers meaningless"),
     "cpu": Preset("cpu", PAPER_DATA, CPU_MODEL, CPU_TRAIN,
                   notes="default; the paper's data counts, a smaller network trained for fewer steps at a higher "
-                        "learning rate (CPU)"),
+                        "learning rate (CPU)",
+                  robot_runs=CPU_ROBOT_RUNS),  # the notes are hashed too: the Franka's run is in CPU_ROBOT_RUNS
     "paper": Preset("paper", PAPER_DATA, ModelConfig(), TrainConfig(),
                     notes="the paper's exact sizes and hyperparameters, for a GPU"),
 }
@@ -214,7 +252,7 @@ class WidthProbe:
 # then through the third to 160,000 (120 % of the run's work at its last step, 300,000).
 WIDTH_PROBES: dict[str, WidthProbe] = {
     "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
-    "cpu": WidthProbe(model=ModelConfig(width=384, depth=4, expansion=2, emb=384), steps=160_000),
+    "cpu": WidthProbe(model=CPU_WIDE_MODEL, steps=160_000),
 }
 
 

@@ -41,12 +41,13 @@ def _results_stamps(preset: str, files) -> str:
 def provenance(robot: str, preset: str, results=()) -> str:
     """One Markdown line: preset, checkpoint sha256 and step, git commit, date, and the sha256 of each results
     file named in ``results`` (section names, e.g. ``["interpolation"]``: ``<robot>/<section>.json``)."""
-    from ikgeo.diffusion.train import model_dir
+    from ikgeo.diffusion.train import run_dir
 
-    meta_path = model_dir(robot, preset) / "meta.json"
+    folder = run_dir(robot, preset)
+    meta_path = folder / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     sha = meta.get("ema_sha256", "none")[:12]
-    return (f"*Produced from preset `{preset}`, checkpoint `{robot}-{preset}` (sha256 `{sha}…`, step "
+    return (f"*Produced from preset `{preset}`, checkpoint `{folder.name}` (sha256 `{sha}…`, step "
             f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}."
             + _results_stamps(preset, [f"{robot}/{s}.json" for s in results]) + "*")
 

@@ -12,7 +12,9 @@ import re
 
 import pytest
 
+from ikgeo.diffusion.train import run_dir
 from ikgeo.paths import REPO
+from ikgeo.robots import ROBOTS
 
 BOOK = REPO / "book" / "results"
 PAGES = sorted(p.name for p in BOOK.glob("*.ipynb"))
@@ -50,7 +52,10 @@ def test_page_matches_committed_files(page):
         path = REPO / "results" / name
         assert path.exists(), f"{page} was executed against {name}, which is not committed; {fix}"
         assert _sha(path) == sha, f"{page} was executed against another {name} (sha256 {sha}…, now {_sha(path)}…); {fix}"
+    robot = page.removesuffix(".ipynb").rsplit("_", 1)[-1]
     for run, sha, step in CHECKPOINT.findall(text):
+        if robot in ROBOTS:  # a robot's page reads that robot's current run, not a run it replaced
+            assert run == run_dir(robot, "cpu").name, f"{page} was executed with {run}, not the {robot}'s run; {fix}"
         meta = json.loads((REPO / "models" / run / "meta.json").read_text())
         assert (meta["ema_sha256"][:12], meta["steps"]) == (sha, int(step)), \
             f"{page} was executed with another {run} checkpoint (step {step}); {fix}"

@@ -49,6 +49,10 @@ def test_paper_preset_has_the_papers_training_settings():
     cpu = {s: o for s, _, o in training_settings("cpu")}
     cycles = len(ikgeo.get_preset("cpu").train.restarts) + 1
     assert cpu["hidden width"] == "256" and cpu["learning rate"].startswith(f"{cycles} cosine cycles")
+    panda = {s: o for s, _, o in training_settings("cpu", "panda")}  # the Franka's run: wider, fewer cycles
+    run = ikgeo.get_preset("cpu").for_robot("panda")
+    assert panda["hidden width"] == f"{run.model.width}" != cpu["hidden width"]
+    assert panda["training steps"] == f"{run.train.steps:,}" and "parameters (Franka input)" in panda
     low_t = ikgeo.get_preset("cpu").train.low_t
     t_row = next(v for k, v in cpu.items() if k.startswith("training noise levels"))
     assert t_row.startswith("uniform on {0…99}") and ((low_t is None) == ("probability" not in t_row))

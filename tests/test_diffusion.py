@@ -1,5 +1,7 @@
 """Diffusion: schedule, network size, exact-ε DDIM inversion, encoding, training and resume."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -148,6 +150,46 @@ def test_resume_continues_a_shorter_version_of_the_schedule(models, tmp_path):
         train("ur5", batch, device="cpu", progress=False, out_dir=tmp_path / "other", resume=True)
 
 
+def test_relabelled_run_resumes_the_state_it_was_trained_as(models, tmp_path):
+    """A run trained under another identity (the width probe) and relabelled by its meta.json's ``trained_as``
+    continues that state, keeps the record, and ends with the weights of an uninterrupted run; a state under
+    an identity the meta.json does not record is still refused."""
+    import json
+    import shutil
+
+    full = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "full")
+    part = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "part", steps=20,
+                 identity_extra={"width_probe": "as trained"})
+    shutil.copytree(part, tmp_path / "other")
+    with pytest.raises(ValueError, match="different run"):
+        train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "other", resume=True)
+    meta = json.loads((part / "meta.json").read_text())
+    old = {k: meta.pop(k) for k in ("robot", "preset", "preset_hash", "data_key", "width_probe")}
+    meta["trained_as"] = {"identity": old, "note": "relabelled"}
+    (part / "meta.json").write_text(json.dumps(meta))
+    train("ur5", "smoke", device="cpu", progress=False, out_dir=part, resume=True)
+    a = torch.load(full / "ema.pt", weights_only=False)["state_dict"]
+    b = torch.load(part / "ema.pt", weights_only=False)["state_dict"]
+    for k in a:
+        assert torch.equal(a[k], b[k]), k
+    meta = json.loads((part / "meta.json").read_text())
+    assert meta["steps"] == 40 and meta["trained_as"]["identity"] == old and "width_probe" not in meta
+
+
+def test_per_robot_runs_of_a_preset():
+    """The cpu preset's Franka run sets its own network and cuts the schedule; the UR5's is the preset's own."""
+    from ikgeo.diffusion.train import run_dir
+    from ikgeo.presets import content_hash
+
+    cpu = ikgeo.get_preset("cpu")
+    ur5, panda = cpu.for_robot("ur5"), cpu.for_robot("panda")
+    assert (ur5.model, ur5.train, ur5.robot_runs) == (cpu.model, cpu.train, ())
+    assert content_hash(ur5) == content_hash(dataclasses.replace(cpu, robot_runs=()))  # omitted while empty
+    assert panda.model.width == 384 and panda.train == cpu.train.cut_at(panda.train.steps)
+    assert run_dir("ur5", "cpu").name == "ur5-cpu" and run_dir("panda", "cpu").name == "panda-cpu-w384"
+    assert ikgeo.build_denoiser("panda", "cpu").config.width == 384 and ikgeo.build_denoiser("ur5", "cpu").config.width == 256
+
+
 def test_trained_model_loads_and_uses_condition(models):
     train("ur5", "smoke", device="cpu", progress=False)
     tm = load_model("ur5", "smoke")
@@ -256,13 +298,15 @@ def test_committed_cpu_checkpoint_matches_the_cpu_preset(robot):
     import json
 
     from ikgeo import data as data_mod
-    from ikgeo.diffusion.train import model_dir
+    from ikgeo.diffusion.train import run_dir
     from ikgeo.presets import content_hash
 
-    preset = ikgeo.get_preset("cpu")
-    folder = model_dir(robot, "cpu")
+    preset = ikgeo.get_preset("cpu").for_robot(robot)  # the Franka's run has its own network and schedule cut
+    folder = run_dir(robot, "cpu")
     meta = json.loads((folder / "meta.json").read_text())
     assert meta["preset_hash"] == content_hash(preset), "models/README.md, 'Continuing a run', says how to extend"
     assert meta["steps"] == preset.train.steps
     assert meta["data_key"] == data_mod.dataset_key(robot, preset, "train", preset.seed)
     assert hashlib.sha256((folder / "ema.pt").read_bytes()).hexdigest() == meta["ema_sha256"]
+    assert meta["model_config"] == dataclasses.asdict(preset.model)
+    assert meta["train_config"] == json.loads(json.dumps(dataclasses.asdict(preset.train)))

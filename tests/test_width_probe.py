@@ -87,7 +87,33 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     from ikgeo import plots
 
     fig = plots.width_probe(res)
-    assert len(fig.axes) >= 3 and "48-wide probe at steps 20, 40" in fig._suptitle.get_text()
+    assert len(fig.axes) >= 3 and "48-wide network at steps 20, 40" in fig._suptitle.get_text()
+
+    # promoted: the probe becomes the robot's run (a RobotRun); the history then measures the probe, and the
+    # width probe keeps the same comparison, now reading its base from the run the probe replaced
+    import dataclasses
+
+    from ikgeo import load_model
+    from ikgeo.analysis.width_probe import base_dir, is_robot_run
+    from ikgeo.diffusion.train import run_dir
+    from ikgeo.presets import PRESETS, SMOKE_TRAIN, RobotRun
+
+    smoke = PRESETS["smoke"]
+    monkeypatch.setitem(PRESETS, "smoke", dataclasses.replace(
+        smoke, robot_runs=(("ur5", RobotRun(WIDTH_PROBES["smoke"].model, SMOKE_TRAIN.steps)),)))
+    assert run_dir("ur5", "smoke") == run and base_dir("ur5", "smoke") == tmp_path / "models" / "ur5-smoke"
+    assert is_robot_run("ur5", "smoke") and not is_robot_run("panda", "smoke")
+    assert load_model("ur5", "smoke").denoiser.config.width == 48
+    with pytest.raises(ValueError, match="is that robot's run"):
+        train_probe("ur5", "smoke", device="cpu", progress=False)
+    with pytest.raises(ValueError, match="was not measured on the checkpoints of"):
+        run_width_probe("ur5", "smoke", progress=False)  # the history on disk is still the base run's
+    history = run_history_study("ur5", "smoke", study_parameters=FAST, progress=False)
+    assert history["params"]["sha256"] == p["probe_sha256"]
+    promoted = run_width_probe("ur5", "smoke", write=False, progress=False)
+    assert {k: promoted[k] for k in ("ratios", "intrinsic_dim", "verdicts")} == \
+        {k: res[k] for k in ("ratios", "intrinsic_dim", "verdicts")}
+    assert promoted["params"]["base_steps"] == [40] and promoted["params"]["probe_steps"] == [20, 40]
 
 
 def test_width_probe_cli_help_and_bad_robot(capsys):

@@ -97,17 +97,24 @@ def summarize(robot, preset, datasets: dict, seed: int, rank_samples: int = 20) 
     return report
 
 
-def training_settings(preset) -> list[tuple[str, str, str]]:
+def training_settings(preset, robot: str | None = None) -> list[tuple[str, str, str]]:
     """Rows (setting, the paper's value, ``preset``'s value) of Table ``tab:training-hparams``; the paper's values
-    come from ``paper.yaml``, the preset's from its configuration (parameters counted on a built denoiser)."""
+    come from ``paper.yaml``, the preset's from its configuration (parameters counted on a built denoiser).
+    ``robot``: the settings of that robot's run (:meth:`ikgeo.presets.Preset.for_robot`, which may set another
+    network and a shorter schedule) and its parameter count; default: the preset's own, counted on the UR5's
+    input (the Franka's adds 0.2 %)."""
     from ikgeo.diffusion.model import Denoiser
     from ikgeo.presets import get_preset
     from ikgeo.reference import paper_reference
+    from ikgeo.robots import ROBOTS, load_robot
 
     preset = get_preset(preset)
+    arm = load_robot(robot if robot is not None else "ur5")
+    if robot is not None:
+        preset = preset.for_robot(arm.name)
     ref = paper_reference()["training_hyperparameters"]
     m, t, d = preset.model, preset.train, preset.diffusion
-    n_par = sum(p.numel() for p in Denoiser(12, 15, m).parameters())  # the UR5's input (the Franka's adds 0.2 %)
+    n_par = sum(p.numel() for p in Denoiser(2 * arm.n, 15, m).parameters())
     if t.lr_schedule == "constant":
         lr = f"{t.lr:g}"
     else:
@@ -122,7 +129,7 @@ def training_settings(preset) -> list[tuple[str, str, str]]:
         ("residual blocks", f"{ref['depth']}", f"{m.depth}"),
         ("MLP inner expansion", f"{ref['expansion']}×", f"{m.expansion}×"),
         ("embedding width (time, condition)", f"{ref['emb']}", f"{m.emb}"),
-        ("parameters (UR5 input)", f"{ref['parameters_m']}M", f"{n_par / 1e6:.2f}M"),
+        (f"parameters ({ROBOTS[arm.name].label} input)", f"{ref['parameters_m']}M", f"{n_par / 1e6:.2f}M"),
         ("diffusion steps T", f"{ref['T']}", f"{d.T}"),
         ("noise schedule", f"sigmoid β ∈ [{ref['beta_min']:g}, {ref['beta_max']:g}]",
          f"sigmoid β ∈ [{d.beta_min:g}, {d.beta_max:g}]"),

@@ -69,10 +69,9 @@ def learning_curve(robot: str, preset, path=None) -> dict:
     when nothing was logged."""
     from pathlib import Path
 
-    from ikgeo.diffusion.train import model_dir
-    from ikgeo.presets import get_preset
+    from ikgeo.diffusion.train import run_dir
 
-    path = Path(path) if path is not None else model_dir(robot, get_preset(preset).name) / "eval.csv"
+    path = Path(path) if path is not None else run_dir(robot, preset) / "eval.csv"
     out = {"steps": [], "families": {f: {"pos_mm": [], "orn_deg": []} for f in FAMILY_NAMES}}
     if not path.exists():
         return out
@@ -173,7 +172,7 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
                 "train": _family_entries(robot, tr, picked, q_train, seed),
                 "exact_start": _family_entries(robot, ev, held, q_exact, seed),
                 "renoised": _family_entries(robot, ev, held, q_renoised, seed)}
-    train_cfg = preset.train
+    train_cfg = preset.for_robot(robot.name).train
     result = {"params": {"robot": robot.name, "preset": preset.name, "samples_per_target": S,
                          "train_targets": train_targets, "renoise_passes": renoise_passes, "seed": seed,
                          "checkpoint_step": tm.step, "alpha_bar_last": ab},

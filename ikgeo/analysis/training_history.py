@@ -90,18 +90,18 @@ def _git(repo: Path, *args: str, binary: bool = False):
 
 
 def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) -> list[Checkpoint]:
-    """Every checkpoint of the current ``models/<robot>-<preset>/`` run (or of the run in ``folder``, e.g. a
-    width probe's) in that folder's git history, plus the working tree's, one per step (ascending). Raises
+    """Every checkpoint of ``robot``'s current run at ``preset`` (in :func:`ikgeo.diffusion.train.run_dir`), or of
+    the run in ``folder`` (e.g. a width probe's), in that folder's git history, plus the working tree's, one per step (ascending). Raises
     FileNotFoundError without a current checkpoint; outside a git repository (a copy without history) warns and
     returns the current checkpoint alone."""
     from ikgeo.data import cache_dir
-    from ikgeo.diffusion.train import model_dir
+    from ikgeo.diffusion.train import run_dir
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot).name if isinstance(robot, str) else robot.name
     preset = get_preset(preset)
-    folder = model_dir(robot, preset.name) if folder is None else Path(folder)
+    folder = run_dir(robot, preset) if folder is None else Path(folder)
     meta_file = folder / "meta.json"
     if not meta_file.exists():
         raise FileNotFoundError(f"no checkpoint at {folder}; train it with: "

@@ -7,6 +7,11 @@ step, the same learning rate as the preset's run up to one of its cycle ends (``
 network is wider. Its checkpoint lives in ``models/<robot>-<preset>-w<width>/``, and like the run's, the
 checkpoint of each earlier cycle end is read from that folder's git history.
 
+The base is the run of the preset's own network, ``models/<robot>-<preset>/`` (:func:`base_dir`). A robot whose
+run at the preset is the wider network (a :class:`ikgeo.presets.RobotRun`, as the Franka's at ``cpu``: the probe
+was promoted) keeps that base: the study then compares the run the probe replaced with the robot's run, and its
+checkpoints are trained with ``python -m ikgeo train``, not as a probe.
+
 Keys:
 
 * ``params``: robot, preset, seed and ``study_parameters`` (the history's, used for the probe too), ``base_model``
@@ -32,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["at_work", "probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
+__all__ = ["at_work", "base_dir", "is_robot_run", "probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
 
 
 def _probe(preset):
@@ -61,6 +66,24 @@ def probe_dir(robot: str, preset="cpu") -> Path:
     return model_dir(robot, f"{preset.name}-w{_probe(preset).model.width}")
 
 
+def base_dir(robot: str, preset="cpu") -> Path:
+    """``models/<robot>-<preset>/`` (or under ``$IKGEO_MODELS``): the run of the preset's own network, the probe's
+    base (for most robots the robot's run; not for one whose :class:`ikgeo.presets.RobotRun` is the probe)."""
+    from ikgeo.diffusion.train import model_dir
+    from ikgeo.presets import get_preset
+
+    return model_dir(robot, get_preset(preset).name)
+
+
+def is_robot_run(robot: str, preset="cpu") -> bool:
+    """Whether the probe of ``robot`` at ``preset`` is that robot's run (its folder is the run's folder)."""
+    from ikgeo.diffusion.train import run_dir
+    from ikgeo.presets import get_preset
+
+    preset = get_preset(preset)
+    return probe_dir(robot, preset) == run_dir(robot, preset)
+
+
 def probe_train_config(preset="cpu"):
     """The preset's :class:`~ikgeo.diffusion.train.TrainConfig` cut at the probe's ``steps``: identical learning
     rate at every step before that (the cut must fall at a cycle end, else ValueError)."""
@@ -80,6 +103,9 @@ def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto
     preset = get_preset(preset)
     probe = _probe(preset)
     name = robot if isinstance(robot, str) else robot.name
+    if is_robot_run(name, preset):
+        raise ValueError(f"the {preset.name} width probe of {name} is that robot's run (ikgeo.presets.RobotRun); "
+                         f"train it with: python -m ikgeo train --robot {name} --preset {preset.name} --resume")
     return train(robot, preset, resume=resume, device=device, steps=steps, out_dir=probe_dir(name, preset),
                  progress=progress, model_config=probe.model, train_config=probe_train_config(preset),
                  identity_extra={"width_probe": asdict(probe.model)})
@@ -96,34 +122,46 @@ def _checkpoints(robot: str, preset):
                                 f"{robot} --preset {preset.name}")
     meta = json.loads(meta_path.read_text())
     if meta["steps"] != _probe(preset).steps:
+        command = "train" if is_robot_run(robot, preset) else "width-probe"
         raise ValueError(f"the width probe at {run} stopped at step {meta['steps']:,} of {_probe(preset).steps:,}; "
-                         f"continue it with: python -m ikgeo width-probe --robot {robot} --preset {preset.name}")
+                         f"continue it with: python -m ikgeo {command} --robot {robot} --preset {preset.name}")
     return committed_checkpoints(robot, preset, folder=run), meta
 
 
 def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = True) -> dict:
     """Measure every checkpoint of the trained probe (:func:`ikgeo.analysis.training_history.committed_checkpoints`
     of its folder: each cycle end it was committed at, and the current one) with the training-history study, at
-    the seed and study parameters the preset run's history was measured with
-    (``results/<preset>/<robot>/training_history.json``, which must exist), and set the two side by side; see
-    the module docstring for the keys."""
-    from ikgeo.analysis.training_history import run_history_study
-    from ikgeo.diffusion.train import model_dir
+    the seed and study parameters the robot run's history was measured with
+    (``results/<preset>/<robot>/training_history.json``, which must exist), and set it beside the base run
+    (:func:`base_dir`); see the module docstring for the keys. Where the probe is the robot's run, that history
+    is the probe's and the base's checkpoints are measured instead (from their kept results, when kept)."""
+    from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
     from ikgeo.paths import read_results, write_results
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
-    base = read_results(preset.name, robot.name, "training_history")
-    if base is None:
+    history = read_results(preset.name, robot.name, "training_history")
+    if history is None:
         raise FileNotFoundError(f"results/{preset.name}/{robot.name}/training_history.json is missing; make it "
                                 f"first with: python -m ikgeo history --robot {robot.name} --preset {preset.name}")
-    seed, kw = base["params"]["seed"], base["params"]["study_parameters"]
+    seed, kw = history["params"]["seed"], history["params"]["study_parameters"]
     cks, meta = _checkpoints(robot.name, preset)
-    probe = run_history_study(robot, preset, checkpoints=cks, seed=seed, study_parameters=kw,
-                              reuse_results=False, write=False, progress=progress)
-    base_meta = json.loads((model_dir(robot.name, preset.name) / "meta.json").read_text())
+    if is_robot_run(robot.name, preset):  # the history is the probe's; the base is the run it replaced
+        if history["params"]["sha256"] != [ck.sha256 for ck in cks]:
+            raise ValueError(f"results/{preset.name}/{robot.name}/training_history.json was not measured on the "
+                             f"checkpoints of {probe_dir(robot.name, preset)}; re-measure it with: python -m ikgeo "
+                             f"history --robot {robot.name} --preset {preset.name}")
+        probe = history
+        base = run_history_study(robot, preset, checkpoints=committed_checkpoints(robot.name, preset,
+                                                                                  folder=base_dir(robot.name, preset)),
+                                 seed=seed, study_parameters=kw, reuse_results=False, write=False, progress=progress)
+    else:
+        base = history
+        probe = run_history_study(robot, preset, checkpoints=cks, seed=seed, study_parameters=kw,
+                                  reuse_results=False, write=False, progress=progress)
+    base_meta = json.loads((base_dir(robot.name, preset) / "meta.json").read_text())
     n_base, n_probe = base_meta["parameters"], meta["parameters"]
     probe_ratios = {(r["section"], r["family"], r["metric"]): r["ratio"] for r in probe["ratios"]}
 

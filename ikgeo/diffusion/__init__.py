@@ -38,14 +38,15 @@ class TrainedModel:
 
 
 def load_model(robot: str, preset="cpu", device: str = "cpu", path: Path | None = None) -> TrainedModel:
-    """Load the EMA checkpoint of ``robot`` at ``preset`` (``models/<robot>-<preset>/ema.pt``)."""
-    from ikgeo.diffusion.train import model_dir
+    """Load the EMA checkpoint of ``robot`` at ``preset`` (``ema.pt`` in its run's folder,
+    :func:`ikgeo.diffusion.train.run_dir`: ``models/<robot>-<preset>/`` or ``…-w<width>/``)."""
+    from ikgeo.diffusion.train import run_dir
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot).name if isinstance(robot, str) else robot.name
     preset = get_preset(preset)
-    file = Path(path) if path else model_dir(robot, preset.name) / "ema.pt"
+    file = Path(path) if path else run_dir(robot, preset) / "ema.pt"
     if not file.exists():
         raise FileNotFoundError(f"no checkpoint at {file}; train it with: "
                                 f"python -m ikgeo train --robot {robot} --preset {preset.name}")

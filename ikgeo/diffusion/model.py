@@ -78,9 +78,10 @@ class Denoiser(nn.Module):
 
 
 def build_denoiser(robot, preset="cpu") -> Denoiser:
-    """The denoiser for ``robot`` (input 2n: φ(q) = (sin q, cos q)) at ``preset``'s sizes."""
+    """The denoiser for ``robot`` (input 2n: φ(q) = (sin q, cos q)) at the sizes of ``robot``'s run at ``preset``
+    (:meth:`ikgeo.presets.Preset.for_robot`)."""
     from ikgeo.presets import get_preset
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
-    return Denoiser(2 * robot.n, 15, get_preset(preset).model)
+    return Denoiser(2 * robot.n, 15, get_preset(preset).for_robot(robot.name).model)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import csv
+import json
 import math
 import os
 import platform
@@ -32,7 +33,7 @@ from ikgeo.diffusion.model import Denoiser, ModelConfig
 from ikgeo.diffusion.schedule import Schedule
 from ikgeo.paths import write_json
 
-__all__ = ["TrainConfig", "train", "model_dir", "resolve_device", "StratifiedSampler"]
+__all__ = ["TrainConfig", "train", "model_dir", "run_dir", "resolve_device", "StratifiedSampler"]
 
 _REPO = Path(__file__).resolve().parents[2]
 
@@ -103,6 +104,16 @@ class TrainConfig:
 def model_dir(robot: str, preset_name: str) -> Path:
     """Where a run's files live: ``$IKGEO_MODELS`` or ``models/`` in the repo, then ``<robot>-<preset>``."""
     return Path(os.environ.get("IKGEO_MODELS", _REPO / "models")) / f"{robot}-{preset_name}"
+
+
+def run_dir(robot: str, preset="cpu") -> Path:
+    """The folder of ``robot``'s run at ``preset`` (:meth:`ikgeo.presets.Preset.run_folder`, under
+    ``$IKGEO_MODELS`` or ``models/``): ``models/<robot>-<preset>/``, or ``…-w<width>/`` for a robot whose run
+    sets another network."""
+    from ikgeo.presets import get_preset
+
+    preset = get_preset(preset)
+    return model_dir(robot, preset.run_folder(robot).removeprefix(f"{robot}-"))
 
 
 def resolve_device(device: str) -> torch.device:
@@ -187,7 +198,8 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
           out_dir: Path | None = None, progress: bool = True, bf16: bool = False, dataset=None,
           model_config: ModelConfig | None = None, train_config: TrainConfig | None = None,
           identity_extra: dict | None = None) -> Path:
-    """Train the denoiser of ``robot`` at ``preset``; returns the run directory.
+    """Train the denoiser of ``robot`` at ``preset`` (with the network and schedule of its run,
+    :meth:`ikgeo.presets.Preset.for_robot`); returns the run directory (default :func:`run_dir`).
 
     Writes (atomically) ``resume.pt`` (full state) every ``checkpoint_every`` steps and at
     the end, ``ema.pt`` (EMA weights, normaliser, preset — what :func:`ikgeo.load_model`
@@ -204,7 +216,8 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
-    preset = get_preset(preset)
+    base = get_preset(preset)
+    preset = base.for_robot(robot.name)
     cfg: TrainConfig = train_config or preset.train
     mcfg: ModelConfig = model_config or preset.model
     if steps is not None:
@@ -215,7 +228,7 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
         raise ValueError(f"low_t's t_max must be at most the schedule's T = {preset.diffusion.T} (t is drawn from "
                          f"U{{0..t_max-1}}), got low_t = {cfg.low_t!r}")
     dev = resolve_device(device)
-    run = Path(out_dir) if out_dir else model_dir(robot.name, preset.name)
+    run = Path(out_dir) if out_dir else run_dir(robot.name, base)
     run.mkdir(parents=True, exist_ok=True)
     ds = dataset if dataset is not None else data_mod.build(robot, preset, "train", progress=progress)
     normalizer = Normalizer.fit(ds.q)
@@ -229,13 +242,19 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     opt = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
     gen = torch.Generator(device="cpu").manual_seed(preset.seed + 1)
     sampler = StratifiedSampler(ds.family, cfg.batch, gen)
-    step, wall = 0, 0.0
+    step, wall, trained_as = 0, 0.0, {}
     state_path = run / "resume.pt"
     identity = {"robot": robot.name, "preset": preset.name, "preset_hash": content_hash(preset),
                 "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed), **(identity_extra or {})}
     if resume and state_path.exists():
         st = torch.load(state_path, map_location=dev, weights_only=False)
-        if st["identity"] != identity:
+        meta_file = run / "meta.json"  # a run relabelled without retraining records what it was trained as
+        trained_as = json.loads(meta_file.read_text()).get("trained_as", {}) if meta_file.exists() else {}
+        if st["identity"] != identity and st["identity"] == trained_as.get("identity"):
+            print(f"resume: {state_path} was written under the identity {run / 'meta.json'} records this run was "
+                  f"trained as ({trained_as.get('note', '')}); continuing it from step {st['step']:,}",
+                  file=sys.stderr)
+        elif st["identity"] != identity:
             shorter = _shorter_schedule(preset, st["identity"], identity, st["step"])
             if shorter is None:
                 raise ValueError(f"{state_path} was written by a different run ({st['identity']}); "
@@ -273,7 +292,8 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
                             "diffusion": asdict(preset.diffusion), "dim": 2 * robot.n, "step": step}, run / "ema.pt")
         meta = {**identity, "steps": step, "wall_seconds": round(wall, 1), "machine": _machine(),
                 "train_config": asdict(cfg), "model_config": asdict(mcfg),
-                "parameters": sum(p.numel() for p in model.parameters()), "ema_sha256": _sha256(run / "ema.pt")}
+                "parameters": sum(p.numel() for p in model.parameters()), "ema_sha256": _sha256(run / "ema.pt"),
+                **({"trained_as": trained_as} if trained_as else {})}
         write_json(run / "meta.json", meta, indent=2)
 
     bar = tqdm(total=cfg.steps, initial=step, desc=f"train {robot.name} {preset.name}", unit="step",
