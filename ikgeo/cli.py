@@ -254,9 +254,9 @@ def build_parser() -> argparse.ArgumentParser:
         "train", help="train the diffusion model of one robot (resumable)",
         description="Train the conditional denoiser on the robot's training set (all seven families, stratified). "
                     "Writes the robot's run folder, models/<robot>-<preset>/ (models/<robot>-<preset>-w<width>/ for a "
-                    "robot whose run sets its own network, as the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS): ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt "
-                    "(full state, every checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and "
-                    "meta.json. Override the directory root with $IKGEO_MODELS.")
+                    "robot whose run sets its own network, as the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS): "
+                    "ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt (full state, every "
+                    "checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and meta.json. Override the directory root with $IKGEO_MODELS.")
     tr.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
     tr.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
                     help="smoke: seconds, for tests; cpu: the default, sized for a 2-core CPU; paper: the paper's "
@@ -283,9 +283,9 @@ def build_parser() -> argparse.ArgumentParser:
     sm.set_defaults(func=_samples)
     hi = sub.add_parser(
         "history", help="measure every committed checkpoint of a run (what more training buys)",
-        description="Read each checkpoint of the robot's run folder (models/<robot>-<preset>/, or …-w<width>/) from the git history (the same run: robot, "
-                    "preset, data key and model size; sha256 checked), and measure it as the results pages measure "
-                    "the final one: samples.json, the ID study and the interpolation study, then the summary "
+        description="Read each checkpoint of the robot's run folder (models/<robot>-<preset>/, or …-w<width>/) "
+                    "from the git history (the same run: robot, preset, data key and model size; sha256 checked), "
+                    "and measure it as the results pages measure the final one: samples.json, the ID study and the interpolation study, then the summary "
                     "page's tests. Writes results/<preset>/<robot>/training_history.json. About 30 minutes per "
                     "checkpoint and robot at cpu on one core (both robots at once on two); each checkpoint's "
                     "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) and "
@@ -305,7 +305,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "into models/<robot>-<preset>-w<width>/ (resumed when interrupted, skipped when finished), then "
                     "measure it at each of its cycle ends (the current checkpoint and those committed before it) as "
                     "the history pages measure each checkpoint (same seed and study parameters) and set it beside "
-                    "results/<preset>/<robot>/training_history.json (run `history` first). Writes "
+                    "the run of the preset's own network, models/<robot>-<preset>/ (run `history` first). Where the "
+                    "probe became the robot's run (the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS) it is trained "
+                    "with `train`, and this sets it beside the run it replaced. Writes "
                     "results/<preset>/<robot>/width_probe.json. At cpu: a 4.16M-parameter network, about 85 minutes "
                     "on two threads for the first 60,000 steps, 52 for the next 40,000 and 147 for the 60,000 after "
                     "that (a slower machine), then 10 to 24 minutes to measure each new cycle end.")
@@ -352,7 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
                      + " (summary reads the others' results files)")
     run.add_argument("--retrain", action="store_true",
                      help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
-                          "exists; overwrites the robots' run folders under models/) instead of using the committed checkpoints")
+                          "exists; overwrites the robots' run folders under models/) instead of using the committed "
+                          "checkpoints")
     run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))")

@@ -164,10 +164,15 @@ def test_relabelled_run_resumes_the_state_it_was_trained_as(models, tmp_path):
     with pytest.raises(ValueError, match="different run"):
         train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "other", resume=True)
     meta = json.loads((part / "meta.json").read_text())
-    old = {k: meta.pop(k) for k in ("robot", "preset", "preset_hash", "data_key", "width_probe")}
+    old = {k: meta[k] for k in ("robot", "preset", "preset_hash", "data_key", "width_probe")}
+    del meta["width_probe"]  # relabelled: the identity of the smoke preset's own run
     meta["trained_as"] = {"identity": old, "note": "relabelled"}
     (part / "meta.json").write_text(json.dumps(meta))
-    train("ur5", "smoke", device="cpu", progress=False, out_dir=part, resume=True)
+    (tmp_path / "other" / "meta.json").write_text(json.dumps({**meta, "preset_hash": "0" * 16}))
+    with pytest.raises(ValueError, match="different run"):  # relabelled to another preset: still refused
+        train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "other", resume=True)
+    train("ur5", "smoke", device="cpu", progress=False, out_dir=part, steps=30, resume=True)
+    train("ur5", "smoke", device="cpu", progress=False, out_dir=part, resume=True)  # a second leg
     a = torch.load(full / "ema.pt", weights_only=False)["state_dict"]
     b = torch.load(part / "ema.pt", weights_only=False)["state_dict"]
     for k in a:

@@ -112,8 +112,7 @@ def run_dir(robot: str, preset="cpu") -> Path:
     sets another network."""
     from ikgeo.presets import get_preset
 
-    preset = get_preset(preset)
-    return model_dir(robot, preset.run_folder(robot).removeprefix(f"{robot}-"))
+    return Path(os.environ.get("IKGEO_MODELS", _REPO / "models")) / get_preset(preset).run_folder(robot)
 
 
 def resolve_device(device: str) -> torch.device:
@@ -248,16 +247,19 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
                 "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed), **(identity_extra or {})}
     if resume and state_path.exists():
         st = torch.load(state_path, map_location=dev, weights_only=False)
-        meta_file = run / "meta.json"  # a run relabelled without retraining records what it was trained as
-        trained_as = json.loads(meta_file.read_text()).get("trained_as", {}) if meta_file.exists() else {}
-        if st["identity"] != identity and st["identity"] == trained_as.get("identity"):
+        saved = st["identity"]
+        meta = json.loads((run / "meta.json").read_text()) if (run / "meta.json").exists() else {}
+        trained_as = meta.get("trained_as", {})  # a relabelled run's record, kept through every later leg
+        if trained_as and trained_as.get("identity") == saved:
+            # a run relabelled without retraining: its state carries the identity it was trained under, and its
+            # meta.json the one it was relabelled to, which is checked like any saved identity
+            saved = {k: meta.get(k) for k in identity}
             print(f"resume: {state_path} was written under the identity {run / 'meta.json'} records this run was "
-                  f"trained as ({trained_as.get('note', '')}); continuing it from step {st['step']:,}",
-                  file=sys.stderr)
-        elif st["identity"] != identity:
-            shorter = _shorter_schedule(preset, st["identity"], identity, st["step"])
+                  f"trained as ({trained_as.get('note', '')}); checking it as {saved}", file=sys.stderr)
+        if saved != identity:
+            shorter = _shorter_schedule(preset, saved, identity, st["step"])
             if shorter is None:
-                raise ValueError(f"{state_path} was written by a different run ({st['identity']}); "
+                raise ValueError(f"{state_path} was written by a different run ({saved}); "
                                  f"expected {identity}. Remove it or train without --resume.")
             print(f"resume: {state_path} was written by this preset with its schedule cut at step {shorter.steps:,}, "
                   f"which sets every step before that exactly as the current {cfg.steps:,}-step schedule does; "
