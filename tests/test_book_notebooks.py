@@ -1,6 +1,8 @@
 """nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
 their own outputs (tables, numbers, text). CI checks the data, trained-model, intrinsic-dimension,
-size-ablation and training-history pages of each robot and the summary; ``make check-book`` checks every page."""
+size-ablation and training-history pages of each robot and the summary; ``make check-book`` checks every page.
+The intrinsic-dimension pages, the slowest (≈ 7 and 12 minutes on one thread), are in a module of their own,
+``test_book_id_pages.py``, so that ``--dist loadfile`` can run them on another worker than these."""
 
 import os
 import shutil
@@ -15,8 +17,8 @@ from ikgeo.paths import REPO
 BOOK = REPO / "book" / "results"
 # the two pages that need a robot's training split apart, so that two test workers (make test) rarely wait for
 # each other's dataset build (xdist hands out the multi-test modules first, then these one by one in this order)
-CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "intrinsic_dimension_ur5.ipynb", "intrinsic_dimension_panda.ipynb",
-            "diffusion_ur5.ipynb", "diffusion_panda.ipynb", "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
+CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "diffusion_ur5.ipynb", "diffusion_panda.ipynb",
+            "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
             "training_history_ur5.ipynb", "training_history_panda.ipynb"]
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
@@ -42,6 +44,11 @@ def test_committed_summary_reproduces(tmp_path):
 
 @pytest.mark.parametrize("page", CI_PAGES)
 def test_committed_page_reproduces(page, tmp_path):
+    reproduce(page, tmp_path)
+
+
+def reproduce(page: str, tmp_path):
+    """Re-execute the committed ``page`` with nbval against copies of the results files it reads."""
     nb = BOOK / page
     assert nb.exists(), f"{nb} is missing: run `python -m ikgeo run` and commit book/results/"
     robot = page.rsplit("_", 1)[1].removesuffix(".ipynb")

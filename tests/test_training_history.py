@@ -273,9 +273,12 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
 
     monkeypatch.setenv("IKGEO_RESULTS", str(REPO / "results"))  # the committed files, whatever a fixture set
     hist = read_results("cpu", robot, "training_history")
-    probe = read_results("cpu", robot, "width_probe") or {"params": {"probe_steps": [], "probe_sha256": []}}
+    probe = read_results("cpu", robot, "width_probe")
+    pp = probe["params"] if probe else {f"{w}_{k}": [] for w in ("base", "probe") for k in ("steps", "sha256")}
     index = {(s, h): i for i, (s, h) in enumerate(zip(hist["params"]["steps"], hist["params"]["sha256"]))}
-    probe_at = {ck: j for j, ck in enumerate(zip(probe["params"]["probe_steps"], probe["params"]["probe_sha256"]))}
+    # the width comparison's two runs (one of them may be the history's): (side, index) of each checkpoint
+    probe_at = {ck: (side, j) for side in ("probe", "base")
+                for j, ck in enumerate(zip(pp[f"{side}_steps"], pp[f"{side}_sha256"]))}
     files = sorted((results_dir("cpu", robot) / "history").glob("*.json"))
     expected = {f"{s:07d}-{h[:12]}.json" for s, h in [*index, *probe_at]}
     assert {f.name for f in files} == expected, "kept results missing (a fresh clone would measure them) or extra"
@@ -283,11 +286,12 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
         kept = json.loads(f.read_text())
         assert f.name == f"{kept['step']:07d}-{kept['sha256'][:12]}.json"
         ck = (kept["step"], kept["sha256"])
-        if ck not in index:  # a width-probe checkpoint: its Score-SVD† medians and exact counts
-            j = probe_at[ck]
+        if ck in probe_at:  # a checkpoint of the width comparison: its Score-SVD† medians and exact counts
+            side, j = probe_at[ck]
             for fam, e in probe["intrinsic_dim"].items():
-                assert e["score_svd_dagger"]["probe"][j] == kept["intrinsic_dim"]["families"][fam]["score_svd_dagger"]
-                assert e["exact_targets"]["probe"][j] == exact_targets(kept["intrinsic_dim"]["families"][fam])
+                assert e["score_svd_dagger"][side][j] == kept["intrinsic_dim"]["families"][fam]["score_svd_dagger"]
+                assert e["exact_targets"][side][j] == exact_targets(kept["intrinsic_dim"]["families"][fam])
+        if ck not in index:
             continue
         i = index[ck]
         for fam, e in hist["samples"].items():

@@ -15,8 +15,9 @@ checkpoints are trained with ``python -m ikgeo train``, not as a probe.
 Keys:
 
 * ``params``: robot, preset, seed and ``study_parameters`` (the history's, used for the probe too), ``base_model``
-  and ``probe_model`` (model configs), ``base_parameters`` and ``probe_parameters``, ``base_steps`` (the history's
-  checkpoints) and ``probe_steps`` (the probe's, ascending), ``base_compute`` and ``probe_compute`` (parameters ×
+  and ``probe_model`` (model configs), ``base_parameters`` and ``probe_parameters``, ``base_steps``,
+  ``base_sha256`` and ``base_commits`` (the base run's checkpoints: their steps, the sha256 of each ``ema.pt`` and
+  the commit it was read from) and ``probe_steps`` (the probe's, ascending), ``base_compute`` and ``probe_compute`` (parameters ×
   steps at each checkpoint, a proxy for training work), ``probe_wall_seconds`` (the probe's training time up to
   each checkpoint, from its ``meta.json``), ``probe_machine`` (where its current checkpoint was trained),
   ``probe_commits`` (the commit each checkpoint was read from; null for the working tree's) and ``probe_sha256``
@@ -171,7 +172,8 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     out = {"params": {"robot": robot.name, "preset": preset.name, "seed": seed, "study_parameters": kw,
                       "base_model": base_meta["model_config"], "probe_model": meta["model_config"],
                       "base_parameters": n_base, "probe_parameters": n_probe,
-                      "base_steps": base["params"]["steps"], "probe_steps": [ck.step for ck in cks],
+                      "base_steps": base["params"]["steps"], "base_sha256": base["params"]["sha256"],
+                      "base_commits": base["params"]["commits"], "probe_steps": [ck.step for ck in cks],
                       "base_compute": [n_base * s for s in base["params"]["steps"]],
                       "probe_compute": [n_probe * ck.step for ck in cks],
                       "probe_wall_seconds": [ck.wall_seconds for ck in cks], "probe_machine": meta["machine"],
