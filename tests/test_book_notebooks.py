@@ -1,8 +1,9 @@
 """nbval: the committed book notebooks, re-executed against the committed `cpu` checkpoints, reproduce
-their own outputs (tables, numbers, text). CI checks the data, trained-model, intrinsic-dimension,
-size-ablation and training-history pages of each robot and the summary; ``make check-book`` checks every page.
-The intrinsic-dimension pages, the slowest (≈ 7 and 12 minutes on one thread), are in a module of their own,
-``test_book_id_pages.py``, so that ``--dist loadfile`` can run them on another worker than these."""
+their own outputs (tables, numbers, text). CI checks the data, trained-model, size-ablation and
+training-history pages of each robot, the UR5's intrinsic-dimension page and the summary; ``make check-book``
+checks every page. The Franka's intrinsic-dimension page (≈ 13 minutes on one thread with its 384-wide network,
+the UR5's ≈ 7) and the interpolation pages are left to ``make check-book``: with them CI took 27 minutes; the
+page-stamp test (``test_book_stamps.py``) still checks that they were executed against the committed files."""
 
 import os
 import shutil
@@ -17,7 +18,8 @@ from ikgeo.paths import REPO
 BOOK = REPO / "book" / "results"
 # the two pages that need a robot's training split apart, so that two test workers (make test) rarely wait for
 # each other's dataset build (xdist hands out the multi-test modules first, then these one by one in this order)
-CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "diffusion_ur5.ipynb", "diffusion_panda.ipynb",
+CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "intrinsic_dimension_ur5.ipynb", "diffusion_ur5.ipynb",
+            "diffusion_panda.ipynb",
             "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
             "training_history_ur5.ipynb", "training_history_panda.ipynb"]
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
