@@ -15,8 +15,8 @@ from ikgeo.diffusion.model import ModelConfig
 from ikgeo.diffusion.schedule import Schedule
 from ikgeo.diffusion.train import TrainConfig
 
-__all__ = ["FamilySampling", "DataPreset", "RobotRun", "Preset", "PRESETS", "get_preset", "content_hash", "AblationSettings",
-           "ABLATIONS", "WidthProbe", "WIDTH_PROBES"]
+__all__ = ["FamilySampling", "DataPreset", "RobotRun", "Preset", "PRESETS", "get_preset", "content_hash",
+           "AblationSettings", "ABLATIONS", "WidthProbe", "WIDTH_PROBES"]
 
 
 @dataclass(frozen=True)
@@ -181,7 +181,8 @@ CPU_TRAIN = TrainConfig(steps=300_000, batch=512, lr=1e-3, lr_schedule="cosine",
 # 256-wide run's at 300k, and Score-SVD† read n − k on all seven Franka conditions, where the 256-wide run
 # read 4 against 3 on Line + Orientation from 240k on (results/cpu/panda/width_probe.json, models/README.md).
 CPU_WIDE_MODEL = ModelConfig(width=384, depth=4, expansion=2, emb=384)
-CPU_ROBOT_RUNS = (("panda", RobotRun(model=CPU_WIDE_MODEL, steps=160_000)),)
+CPU_PANDA_RUN = RobotRun(model=CPU_WIDE_MODEL, steps=160_000)
+CPU_ROBOT_RUNS = (("panda", CPU_PANDA_RUN),)
 
 PRESETS: dict[str, Preset] = {
     "smoke": Preset("smoke", SMOKE_DATA, SMOKE_MODEL, SMOKE_TRAIN, eval_samples_per_target=2,
@@ -252,7 +253,7 @@ class WidthProbe:
 # then through the third to 160,000 (120 % of the run's work at its last step, 300,000).
 WIDTH_PROBES: dict[str, WidthProbe] = {
     "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
-    "cpu": WidthProbe(model=CPU_WIDE_MODEL, steps=160_000),
+    "cpu": WidthProbe(model=CPU_PANDA_RUN.model, steps=CPU_PANDA_RUN.steps),  # promoted: the Franka's run
 }
 
 
