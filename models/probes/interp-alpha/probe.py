@@ -21,16 +21,17 @@ from ikgeo import data
 from ikgeo.analysis.interpolation import diagnostics, select_pairs
 from ikgeo.diffusion import load_model
 from ikgeo.presets import get_preset
-from ikgeo.robots import load_robot
 from ikgeo.constraints import FAMILY_NAMES
+from ikgeo.paths import read_results
+from ikgeo.robots import load_robot
 
 robot, preset = load_robot("panda"), get_preset("cpu")
 tm = load_model("panda", preset)
 ev = data.build(robot, preset, "eval", progress=False)
-study = json.load(open("results/cpu/panda/interpolation.json"))
+study = read_results(preset.name, robot.name, "interpolation")  # the study whose t̄ and pairs are probed
 out = {"checkpoint_step": tm.step, "families": {}}
 rng = np.random.default_rng(study["params"]["seed"])
-for fam in FAMILY_NAMES:  # the study draws every family's pairs from one generator in this order
+for fam in FAMILY_NAMES:  # as run_interpolation_study draws them: every family's pairs from one generator, in order
     tids = [t for t in ev.family_targets(fam)[:preset.data.eval_targets] if len(ev.solutions_of(t)) >= 2]
     chosen = {t: select_pairs(ev.solutions_of(t), rng=rng) for t in tids}
     if fam not in ("plane+orientation", "line+orientation"):
