@@ -176,14 +176,15 @@ CPU_TRAIN = TrainConfig(steps=300_000, batch=512, lr=1e-3, lr_schedule="cosine",
                                   (280_000, 1e-4)),
                         low_t=(280_000, 30, 0.5))
 
-# The Franka's cpu run is 384 wide (4.16M parameters) and stops at the fourth cycle end, 200,000 steps. It was
+# The Franka's cpu run is 384 wide (4.16M parameters) and stops at the fifth cycle end, 240,000 steps. It was
 # trained as the width probe below; at 160k its held-out and paper-reported errors were all lower than the
 # 256-wide run's at 300k, and Score-SVD† read n − k on all seven Franka conditions, where the 256-wide run
 # read 4 against 3 on Line + Orientation from 240k on (results/cpu/panda/width_probe.json, models/README.md).
 # Promoted at 160k, then continued through the fourth cycle, whose end was below 160k on every held-out error
-# in eval.csv.
+# in eval.csv, and the fifth, whose end is below 200k on nine of the ten (the tenth, Plane + Orientation
+# position, 1.45 against 1.44 mm).
 CPU_WIDE_MODEL = ModelConfig(width=384, depth=4, expansion=2, emb=384)
-CPU_PANDA_RUN = RobotRun(model=CPU_WIDE_MODEL, steps=200_000)
+CPU_PANDA_RUN = RobotRun(model=CPU_WIDE_MODEL, steps=240_000)
 CPU_ROBOT_RUNS = (("panda", CPU_PANDA_RUN),)
 
 PRESETS: dict[str, Preset] = {
@@ -253,7 +254,7 @@ class WidthProbe:
 # 23.4 and 13.2; measured in one process, models/README.md). Trained to the first cycle end, 60,000 steps, then
 # through the second to 100,000, where its training work (parameters × steps) is 93 % of the run's at 240,000,
 # then through the third to 160,000 (120 % of the run's work at its last step, 300,000), and, as the Franka's run,
-# through the fourth to 200,000.
+# through the fourth to 200,000 and the fifth to 240,000.
 WIDTH_PROBES: dict[str, WidthProbe] = {
     "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
     "cpu": WidthProbe(model=CPU_PANDA_RUN.model, steps=CPU_PANDA_RUN.steps),  # promoted: the Franka's run
