@@ -6,7 +6,8 @@ batch of the size the DDIM sampler uses (``--batch``, default 4096) and the comm
 of ``--robot``:
 
 * ``forward``: ``denoiser(x, t, c)`` as the studies call it (the baseline);
-* ``blocks_only``: the residual blocks and output head given a precomputed FiLM input ``mod``,
+* ``blocks_only``: :meth:`Denoiser.trunk`, the residual blocks and output head, given a precomputed
+  FiLM input ``mod`` (:meth:`Denoiser.embed`),
   i.e. what a DDIM step would cost if the time and condition embeddings, constant along a chain,
   were computed once per chain;
 * ``exp_mish``: the forward with every Mish computed as x·n/(n+2), n = eˣ(eˣ+2) (eˣ with x
@@ -24,6 +25,7 @@ re-running every page). Nothing here is adopted by the package.
 from __future__ import annotations
 
 import argparse
+import copy
 import time
 from pathlib import Path
 
@@ -31,7 +33,6 @@ import torch
 from torch import nn
 
 import ikgeo
-from ikgeo.diffusion.model import sinusoidal_embedding
 from ikgeo.paths import write_json
 
 
@@ -88,13 +89,10 @@ def main() -> None:
 
     with torch.no_grad():
         base_out = net(x, t, c)
-        mod = net.act(net.time_mlp(sinusoidal_embedding(t, net.config.emb)) + net.cond_mlp(c))
+        mod = net.embed(t, c, x.dtype)
 
         def blocks_only():
-            h = net.inp(x)
-            for block in net.blocks:
-                h = block(h, mod)
-            return net.out(net.out_norm(h))
+            return net.trunk(x, mod)
 
         forward = _time(lambda: net(x, t, c), args.repeat)
         blocks = _time(blocks_only, args.repeat)
@@ -103,9 +101,7 @@ def main() -> None:
                 net(x, t, c)
         self_us = {e.key: e.self_cpu_time_total for e in prof.key_averages()}
         total_us = sum(self_us.values())
-        swapped = _swap_mish(type(net)(net.dim, net.cond_dim, net.config))
-        swapped.load_state_dict(net.state_dict())
-        swapped.eval()
+        swapped = _swap_mish(copy.deepcopy(net))
         exp_mish = _time(lambda: swapped(x, t, c), args.repeat)
         exp_diff = float((swapped(x, t, c) - base_out).abs().max())
         blocks_diff = float((blocks_only() - base_out).abs().max())

@@ -70,7 +70,14 @@ class Denoiser(nn.Module):
         self.out = nn.Linear(w, dim)
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
-        mod = self.act(self.time_mlp(sinusoidal_embedding(t, self.config.emb).to(x.dtype)) + self.cond_mlp(c))
+        return self.trunk(x, self.embed(t, c, x.dtype))
+
+    def embed(self, t: torch.Tensor, c: torch.Tensor, dtype: torch.dtype = torch.float32) -> torch.Tensor:
+        """The FiLM input (B,emb) of every block from steps t (B,) int and conditions c (B,15)."""
+        return self.act(self.time_mlp(sinusoidal_embedding(t, self.config.emb).to(dtype)) + self.cond_mlp(c))
+
+    def trunk(self, x: torch.Tensor, mod: torch.Tensor) -> torch.Tensor:
+        """ε̂ (B,d) from x_t (B,d) and the FiLM input ``mod`` (B,emb) of :meth:`embed`."""
         h = self.inp(x)
         for block in self.blocks:
             h = block(h, mod)
