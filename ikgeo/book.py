@@ -16,7 +16,7 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
-__all__ = ["SECTIONS", "ONCE", "execute", "build"]
+__all__ = ["SECTIONS", "AFTER", "ONCE", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
@@ -24,6 +24,9 @@ SECTIONS: dict[str, tuple[str, ...]] = {"dataset": ("ur5", "panda"), "diffusion"
                                         "intrinsic_dimension": ("ur5", "panda"),
                                         "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda"),
                                         "training_history": ("ur5", "panda")}
+# per-robot sections that read other pages' results of the same robot (training_history reuses the ID and
+# interpolation pages' results for the newest checkpoint instead of measuring it again): executed after the rest
+AFTER = ("training_history",)
 # sections executed once per call, after the others (they read the others' results), into
 # book/results/<section>.ipynb with the parameter ``robots`` (the arms of the call) instead of ``robot``
 ONCE: dict[str, tuple[str, ...]] = {"summary": ("ur5", "panda")}
@@ -40,7 +43,8 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
 
     ``jobs`` notebooks run at once, each kernel limited to ``cores // jobs`` threads (default:
     one notebook per core, at most two). On the 2-core machine two one-thread kernels finish
-    the book sooner than one two-thread kernel at a time (benchmarks/README.md).
+    the book sooner than one two-thread kernel at a time (benchmarks/README.md). The sections of
+    ``AFTER`` run once the others have finished, those of ``ONCE`` last.
     """
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -64,21 +68,21 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     threads = max(1, cores // jobs)
     args = [(s, r, preset, parameters or {}, str(out_dir), threads) for s, r in todo]
     bar = tqdm(total=len(todo) + len(once), desc="notebooks", disable=not progress)
-    if jobs == 1:
-        done = []
-        for a in args:
-            done.append(_execute_one(*a))
-            bar.update()
-    else:
+    finished = {}
+    for phase in ([a for a in args if a[0] not in AFTER], [a for a in args if a[0] in AFTER]):
+        if jobs == 1 or len(phase) <= 1:
+            for a in phase:
+                finished[a[:2]] = _execute_one(*a)
+                bar.update()
+            continue
         import multiprocessing as mp
 
         with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
-            futures = {pool.submit(_execute_one, *a): a for a in args}
-            finished = {}
+            futures = {pool.submit(_execute_one, *a): a for a in phase}
             for fut in as_completed(futures):
                 finished[futures[fut][:2]] = fut.result()  # re-raises a notebook's error here
                 bar.update()
-        done = [finished[a[:2]] for a in args]
+    done = [finished[a[:2]] for a in args]
     for s in once:  # after the per-robot pages, whose results they read
         arms = list(ONCE[s] if robots is None else robots)
         done.append(_execute_one(s, None, preset, {"robots": arms, **(parameters or {})}, str(out_dir), cores))

@@ -95,18 +95,14 @@ def _samples(args) -> int:
     """Sample-error table of a trained model beside the paper's jointly-trained column."""
 
     from ikgeo.constraints import FAMILY_NAMES
-    from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import samples_report
     from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     robots = _robots(args.robot)
     preset = get_preset(args.preset)
     for name in robots:
-        tm = load_model(name, preset)
-        report = samples_report(tm, load_robot(name), preset, samples_per_target=args.samples, seed=args.seed,
-                                progress=not args.quiet)
-        print(f"\n{name} @ {preset.name} (step {tm.step}): median constraint error of DDIM samples on held-out targets")
+        report, out = write_samples(name, preset, args.samples, args.seed, progress=not args.quiet)
+        print(f"\n{name} @ {preset.name} (step {report['checkpoint_step']}): median constraint error of DDIM samples "
+              "on held-out targets")
         print(f"{'family':<20} {'pos mm':>8} {'paper':>7} {'orn deg':>8} {'paper':>7}")
         fmt = lambda v: f"{v:.1f}" if v is not None else "–"  # noqa: E731
         for fam in FAMILY_NAMES:
@@ -114,10 +110,24 @@ def _samples(args) -> int:
             rows = ", ".join(f"{k} {v:.2f}" for k, v in r["rows"].items())
             print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(r['paper_pos_mm']):>7} {fmt(r['orn_deg']):>8} "
                   f"{fmt(r['paper_orn_deg']):>7}   per row: {rows}")
-        out = results_dir(preset.name, name) / "samples.json"
-        write_json(out, report, indent=2)
         print(f"written {out}")
     return 0
+
+
+def write_samples(robot: str, preset, samples_per_target: int = 10, seed: int = 0, progress: bool = False):
+    """Measure the sample-error table of ``robot``'s checkpoint at ``preset`` and write it to
+    ``results/<preset>/<robot>/samples.json``; returns the report and the path."""
+    from ikgeo.diffusion import load_model
+    from ikgeo.diffusion.evaluate import samples_report
+    from ikgeo.presets import get_preset
+    from ikgeo.robots import load_robot
+
+    preset = get_preset(preset)
+    report = samples_report(load_model(robot, preset), load_robot(robot), preset,
+                            samples_per_target=samples_per_target, seed=seed, progress=progress)
+    out = results_dir(preset.name, robot) / "samples.json"
+    write_json(out, report, indent=2)
+    return report, out
 
 
 def _width_probe(args) -> int:
@@ -206,6 +216,8 @@ def _run(args) -> int:
         for robot in robots or list(PAPER_ROBOTS):
             run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
             print(f"trained {run_dir / 'ema.pt'}")
+            # the summary and the training history read samples.json of the new checkpoint
+            print(f"written {write_samples(robot, args.preset, progress=True)[1]}")
     if not args.build_only:
         paths = book.execute(args.only, robots, args.preset, jobs=args.jobs)
         for p in paths:
@@ -344,8 +356,8 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser(
         "run", help="execute the book's notebooks (papermill) and build the book",
         description="Convert notebooks/<section>.md with jupytext, execute each with papermill for each robot into "
-                    "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset), then "
-                    "the summary page once into book/results/summary.ipynb, then build the book with "
+                    "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset; the "
+                    "training-history pages after the others, whose results they reuse), then the summary page once into book/results/summary.ipynb, then build the book with "
                     "`jupyter-book build . -W` into _build/html.")
     run.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
     run.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
@@ -355,7 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--retrain", action="store_true",
                      help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
                           "exists; overwrites the robots' run folders under models/) instead of using the committed "
-                          "checkpoints")
+                          "checkpoints, and re-measure their samples.json (what `samples` writes)")
     run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))")

@@ -241,6 +241,21 @@ def test_cli_train_and_samples_at_smoke(models, tmp_path, monkeypatch):
     assert fams["se3"]["pos_mm"] > 0 and fams["se3"]["paper_pos_mm"] == 12.0
 
 
+def test_run_retrain_refreshes_samples_table(models, tmp_path, monkeypatch):
+    """`run --retrain` measures the new checkpoint's samples.json before the pages run: the summary and the
+    training history read it, and no page writes it."""
+    import json
+
+    from ikgeo import book, cli
+
+    monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
+    executed = []
+    monkeypatch.setattr(book, "execute", lambda *a, **k: executed.append(a) or [])
+    assert cli.main(["run", "--retrain", "--robot", "ur5", "--preset", "smoke", "--no-build"]) == 0
+    report = json.loads((tmp_path / "results" / "smoke" / "ur5" / "samples.json").read_text())
+    assert report["checkpoint_step"] == 40 and report["robot"] == "ur5" and executed
+
+
 def test_warm_restart_schedule_keeps_the_first_cycle():
     """A restart appended to a cosine schedule leaves every earlier step's lr (and the preset hash
     of schedules without restarts) unchanged, and starts a new warm-up + decay at its step."""
