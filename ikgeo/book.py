@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from tqdm.auto import tqdm
@@ -69,37 +70,42 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     args = [(s, r, preset, parameters or {}, str(out_dir), threads) for s, r in todo]
     bar = tqdm(total=len(todo) + len(once), desc="notebooks", disable=not progress)
     finished = {}
+
+    def report(key, result):  # result: (path, seconds)
+        finished[key] = result[0]
+        bar.update()
+        if progress:
+            tqdm.write(f"executed {result[0].name} in {result[1] // 60:.0f} min {result[1] % 60:02.0f} s")
+
     for phase in ([a for a in args if a[0] not in AFTER], [a for a in args if a[0] in AFTER]):
         if jobs == 1 or len(phase) <= 1:
             for a in phase:
-                finished[a[:2]] = _execute_one(*a)
-                bar.update()
+                report(a[:2], _execute_one(*a))
             continue
         import multiprocessing as mp
 
         with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
             futures = {pool.submit(_execute_one, *a): a for a in phase}
             for fut in as_completed(futures):
-                finished[futures[fut][:2]] = fut.result()  # re-raises a notebook's error here
-                bar.update()
-    done = [finished[a[:2]] for a in args]
+                report(futures[fut][:2], fut.result())  # re-raises a notebook's error here
     for s in once:  # after the per-robot pages, whose results they read
         arms = list(ONCE[s] if robots is None else robots)
-        done.append(_execute_one(s, None, preset, {"robots": arms, **(parameters or {})}, str(out_dir), cores))
-        bar.update()
+        report((s, None), _execute_one(s, None, preset, {"robots": arms, **(parameters or {})}, str(out_dir), cores))
     bar.close()
-    return done
+    return [finished[a[:2]] for a in args] + [finished[(s, None)] for s in once]
 
 
-def _execute_one(section: str, robot: str | None, preset: str, parameters: dict, out_dir: str, threads: int) -> Path:
+def _execute_one(section: str, robot: str | None, preset: str, parameters: dict, out_dir: str,
+                 threads: int) -> tuple[Path, float]:
     """Execute one section for one robot into ``out_dir/<section>_<robot>.ipynb`` (robot None, a section of
     ``ONCE``: ``out_dir/<section>.ipynb``; atomic: a failed run writes nothing), its kernel limited to ``threads``
-    threads."""
+    threads. Returns the page and its wall time (s)."""
     from unittest import mock
 
     env = {k: str(threads) for k in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")}
+    start = time.perf_counter()
     with mock.patch.dict(os.environ, env):  # the kernel inherits this process's environment, restored after
-        return _execute_into(section, robot, preset, parameters, Path(out_dir))
+        return _execute_into(section, robot, preset, parameters, Path(out_dir)), time.perf_counter() - start
 
 
 def _execute_into(section: str, robot: str | None, preset: str, parameters: dict, out_dir: Path) -> Path:

@@ -219,9 +219,7 @@ def _run(args) -> int:
             # the summary and the training history read samples.json of the new checkpoint
             print(f"written {write_samples(robot, args.preset, progress=True)[1]}")
     if not args.build_only:
-        paths = book.execute(args.only, robots, args.preset, jobs=args.jobs)
-        for p in paths:
-            print(f"executed {p}")
+        book.execute(args.only, robots, args.preset, jobs=args.jobs)  # prints each page and its wall time
     return 0 if args.no_build else book.build()
 
 

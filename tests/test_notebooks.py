@@ -129,18 +129,20 @@ def test_parallel_execution_reports_a_notebook_error(smoke_env):
         book.execute(["intrinsic_dimension"], ["ur5"], "smoke", jobs=0)
 
 
-def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch):
+def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsys):
     """training_history reuses the ID and interpolation pages' results of the newest checkpoint, so `run` executes
-    it after them whatever order the sections are named in, and the summary last."""
+    it after them whatever order the sections are named in, and the summary last; each page is reported with its
+    wall time."""
     order = []
 
     def record(section, robot, *args):
         order.append((section, robot))
-        return tmp_path / f"{section}_{robot}.ipynb"
+        return tmp_path / f"{section}_{robot}.ipynb", 61.0
 
     monkeypatch.setattr(book, "_execute_one", record)
     paths = book.execute(["summary", "training_history", "interpolation", "intrinsic_dimension"], ["ur5"], "smoke",
-                         out_dir=tmp_path, progress=False, jobs=1)
+                         out_dir=tmp_path, progress=True, jobs=1)
+    assert "executed interpolation_ur5.ipynb in 1 min 01 s" in capsys.readouterr().out
     assert order == [("interpolation", "ur5"), ("intrinsic_dimension", "ur5"), ("training_history", "ur5"),
                      ("summary", None)]
     assert [p.name for p in paths] == ["training_history_ur5.ipynb", "interpolation_ur5.ipynb",
