@@ -176,15 +176,15 @@ CPU_TRAIN = TrainConfig(steps=300_000, batch=512, lr=1e-3, lr_schedule="cosine",
                                   (280_000, 1e-4)),
                         low_t=(280_000, 30, 0.5))
 
-# The Franka's cpu run is 384 wide (4.16M parameters) and stops at the fifth cycle end, 240,000 steps. It was
-# trained as the width probe below; at 160k its held-out and paper-reported errors were all lower than the
+# The Franka's cpu run is 384 wide (4.16M parameters) and trains the whole schedule, 300,000 steps, like the UR5's.
+# It was trained as the width probe below; at 160k its held-out and paper-reported errors were all lower than the
 # 256-wide run's at 300k, and Score-SVD† read n − k on all seven Franka conditions, where the 256-wide run
 # read 4 against 3 on Line + Orientation from 240k on (results/cpu/panda/width_probe.json, models/README.md).
-# Promoted at 160k, then continued through the fourth cycle, whose end was below 160k on every held-out error
-# in eval.csv, and the fifth, whose end is below 200k on nine of the ten (the tenth, Plane + Orientation
-# position, 1.45 against 1.44 mm).
+# Promoted at 160k, then continued one cycle at a time; each cycle end was kept only if it was below the one
+# before on most held-out errors in eval.csv: 200k on all ten, 240k and 280k on nine of the ten, 300k (the
+# low-noise cycle) on nine against 280k and on all ten against 240k.
 CPU_WIDE_MODEL = ModelConfig(width=384, depth=4, expansion=2, emb=384)
-CPU_PANDA_RUN = RobotRun(model=CPU_WIDE_MODEL, steps=240_000)
+CPU_PANDA_RUN = RobotRun(model=CPU_WIDE_MODEL, steps=300_000)
 CPU_ROBOT_RUNS = (("panda", CPU_PANDA_RUN),)
 
 PRESETS: dict[str, Preset] = {
