@@ -153,7 +153,15 @@ def _sanitize(path: Path, robot: str | None) -> None:
     nb.metadata.get("papermill", {}).pop("start_time", None)
     for key in ("end_time", "duration", "input_path", "output_path"):
         nb.metadata.get("papermill", {}).pop(key, None)
+    stable_cell_ids(nb)
     nbformat.write(nb, path)
+
+
+def stable_cell_ids(nb) -> None:
+    """Number the cells' ids by position (jupytext draws them at random on every conversion), so a re-executed
+    page differs from the committed one only where its content does."""
+    for i, cell in enumerate(nb.cells):
+        cell.id = f"cell-{i:03d}"
 
 
 def _merge_parameters(nb) -> None:

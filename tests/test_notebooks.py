@@ -147,3 +147,19 @@ def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsy
                      ("summary", None)]
     assert [p.name for p in paths] == ["training_history_ur5.ipynb", "interpolation_ur5.ipynb",
                                        "intrinsic_dimension_ur5.ipynb", "summary_None.ipynb"]  # as named
+
+
+def test_executed_pages_get_positional_cell_ids(tmp_path):
+    """Two executions of a page write the same cell ids (jupytext's are random), so the committed pages' diffs
+    show only what changed."""
+    import nbformat
+
+    def page(path):
+        nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# Title"), nbformat.v4.new_code_cell("1")])
+        nbformat.write(nb, path)
+        book._sanitize(path, None)
+        return path.read_bytes()
+
+    first, second = page(tmp_path / "a.ipynb"), page(tmp_path / "b.ipynb")
+    assert first == second
+    assert [c.id for c in nbformat.read(tmp_path / "a.ipynb", as_version=4).cells] == ["cell-000", "cell-001"]
