@@ -355,8 +355,9 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="execute the book's notebooks (papermill) and build the book",
         description="Convert notebooks/<section>.md with jupytext, execute each with papermill for each robot into "
                     "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset; the "
-                    "training-history pages after the others, whose results they reuse), then the summary page once into book/results/summary.ipynb, then build the book with "
-                    "`jupyter-book build . -W` into _build/html.")
+                    "training-history pages after the others, whose results they reuse), then the summary page "
+                    "once into book/results/summary.ipynb, then build the book with `jupyter-book build . -W` into "
+                    "_build/html.")
     run.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
     run.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
     run.add_argument("--only", action="append", metavar="SECTION",
