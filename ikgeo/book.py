@@ -36,6 +36,9 @@ ONCE: dict[str, tuple[str, ...]] = {"summary": ("ur5", "panda")}
 # training_history likewise reads its committed file unless the checkpoint changed)
 IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation", "training_history",
            "summary")
+# the sections from the longest page to the shortest (README, "What make book costs"): the kernels take pages in
+# this order, a wider network's first within a section, so that the long pages do not pile up on one kernel
+LONGEST_FIRST = ("interpolation", "intrinsic_dimension", "diffusion", "dataset", "training_history", "size_ablation")
 
 
 def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
@@ -44,8 +47,8 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
 
     ``jobs`` notebooks run at once, each kernel limited to ``cores // jobs`` threads (default:
     one notebook per core, at most two). On the 2-core machine two one-thread kernels finish
-    the book sooner than one two-thread kernel at a time (benchmarks/README.md). The sections of
-    ``AFTER`` run once the others have finished, those of ``ONCE`` last.
+    the book sooner than one two-thread kernel at a time (benchmarks/README.md). Pages start longest first
+    (:func:`_expected_cost`); the sections of ``AFTER`` run once the others have finished, those of ``ONCE`` last.
     """
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -78,6 +81,7 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
             tqdm.write(f"executed {result[0].name} in {result[1] // 60:.0f} min {result[1] % 60:02.0f} s")
 
     for phase in ([a for a in args if a[0] not in AFTER], [a for a in args if a[0] in AFTER]):
+        phase = sorted(phase, key=lambda a: _expected_cost(a[0], a[1], preset), reverse=True)
         if jobs == 1 or len(phase) <= 1:
             for a in phase:
                 report(a[:2], _execute_one(*a))
@@ -93,6 +97,16 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
         report((s, None), _execute_one(s, None, preset, {"robots": arms, **(parameters or {})}, str(out_dir), cores))
     bar.close()
     return [finished[a[:2]] for a in args] + [finished[(s, None)] for s in once]
+
+
+def _expected_cost(section: str, robot: str, preset: str) -> tuple[int, int]:
+    """A sort key that orders pages by their expected run time: the section's place in ``LONGEST_FIRST``, then the
+    size of the robot's network (width² × depth × expansion at ``preset``)."""
+    from ikgeo.presets import get_preset
+
+    rank = LONGEST_FIRST[::-1].index(section) if section in LONGEST_FIRST else -1
+    m = get_preset(preset).for_robot(robot).model
+    return rank, m.width ** 2 * m.depth * m.expansion
 
 
 def _execute_one(section: str, robot: str | None, preset: str, parameters: dict, out_dir: str,

@@ -149,6 +149,18 @@ def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsy
                                        "intrinsic_dimension_ur5.ipynb", "summary_None.ipynb"]  # as named
 
 
+def test_long_pages_start_first(tmp_path, monkeypatch):
+    """Pages start in the order of their expected run time, the wider network's first within a section, so two
+    kernels share the long pages instead of one kernel getting all of one arm's."""
+    order = []
+    monkeypatch.setattr(book, "_execute_one", lambda s, r, *a: order.append((s, r)) or (tmp_path / f"{s}_{r}", 0.0))
+    book.execute(["dataset", "diffusion", "intrinsic_dimension", "interpolation"], ["ur5", "panda"], "cpu",
+                 out_dir=tmp_path, progress=False, jobs=1)
+    assert order == [("interpolation", "panda"), ("interpolation", "ur5"), ("intrinsic_dimension", "panda"),
+                     ("intrinsic_dimension", "ur5"), ("diffusion", "panda"), ("diffusion", "ur5"),
+                     ("dataset", "panda"), ("dataset", "ur5")]
+
+
 def test_executed_pages_get_positional_cell_ids(tmp_path):
     """Two executions of a page write the same cell ids (jupytext's are random), so the committed pages' diffs
     show only what changed."""
