@@ -5,6 +5,14 @@ residual blocks, each pre-LayerNorm → FiLM (scale, shift) → two-layer MLP wi
 width and Mish; final LayerNorm + linear. The time step is embedded sinusoidally and
 passed through a two-layer MLP, the 15-D condition through a three-layer MLP, both of
 width 384, and their sum drives every block's FiLM. At paper sizes: 25.6M parameters.
+
+The FiLM input depends on (t, c) only, and the studies evaluate many rows that share them (a DDIM step has
+one t; the rows of one target share its c). Outside training, :meth:`Denoiser.forward` computes the two
+embeddings and every block's FiLM scale and shift once per distinct (t, c) row and gathers them, which
+removes ≈ 43 % of the multiply-adds of a row at the ``cpu`` sizes. It is the same arithmetic on the same
+values: the output is bit-identical to the row-by-row computation (tested), provided the distinct rows are
+padded to at least ``MIN_SHARED_ROWS`` (for some row counts below 12, measured: 1–3, 5–7, 9–11, the BLAS
+kernel accumulates in another order).
 """
 
 from __future__ import annotations
@@ -15,7 +23,9 @@ from dataclasses import dataclass
 import torch
 from torch import nn
 
-__all__ = ["ModelConfig", "Denoiser", "build_denoiser"]
+__all__ = ["ModelConfig", "Denoiser", "build_denoiser", "shared_rows", "MIN_SHARED_ROWS"]
+
+MIN_SHARED_ROWS = 16  # distinct (t, c) rows are padded to this many (see the module docstring)
 
 
 @dataclass(frozen=True)
@@ -49,8 +59,11 @@ class FiLMBlock(nn.Module):
         nn.init.zeros_(self.mlp[2].weight)
         nn.init.zeros_(self.mlp[2].bias)
 
-    def forward(self, x: torch.Tensor, mod: torch.Tensor) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, mod: torch.Tensor, index: torch.Tensor | None = None) -> torch.Tensor:
+        """x (B,width); ``mod`` (B,emb), or (U,emb) distinct rows with ``index`` (B,) picking each row's."""
         scale, shift = self.film(mod).chunk(2, dim=1)
+        if index is not None:
+            scale, shift = scale[index], shift[index]
         return x + self.mlp(self.norm(x) * (1 + scale) + shift)
 
 
@@ -70,18 +83,36 @@ class Denoiser(nn.Module):
         self.out = nn.Linear(w, dim)
 
     def forward(self, x: torch.Tensor, t: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
-        return self.trunk(x, self.embed(t, c, x.dtype))
+        shared = None if self.training else shared_rows(t, c)
+        if shared is None:
+            return self.trunk(x, self.embed(t, c, x.dtype))
+        t_u, c_u, index = shared
+        return self.trunk(x, self.embed(t_u, c_u, x.dtype), index)
 
     def embed(self, t: torch.Tensor, c: torch.Tensor, dtype: torch.dtype = torch.float32) -> torch.Tensor:
         """The FiLM input (B,emb) of every block from steps t (B,) int and conditions c (B,15)."""
         return self.act(self.time_mlp(sinusoidal_embedding(t, self.config.emb).to(dtype)) + self.cond_mlp(c))
 
-    def trunk(self, x: torch.Tensor, mod: torch.Tensor) -> torch.Tensor:
-        """ε̂ (B,d) from x_t (B,d) and the FiLM input ``mod`` (B,emb) of :meth:`embed`."""
+    def trunk(self, x: torch.Tensor, mod: torch.Tensor, index: torch.Tensor | None = None) -> torch.Tensor:
+        """ε̂ (B,d) from x_t (B,d) and the FiLM input ``mod`` (B,emb) of :meth:`embed`, or its distinct rows
+        (U,emb) with ``index`` (B,) picking each row's."""
         h = self.inp(x)
         for block in self.blocks:
-            h = block(h, mod)
+            h = block(h, mod, index)
         return self.out(self.out_norm(h))
+
+
+def shared_rows(t: torch.Tensor, c: torch.Tensor):
+    """The distinct rows of (t (B,) int, c (B,15)): (t_u (U',), c_u (U',15), index (B,)) with t_u[index] = t
+    and c_u[index] = c, the U distinct rows padded by repeating the first to U' = max(U, ``MIN_SHARED_ROWS``);
+    None when more than half the rows are distinct (nothing worth sharing)."""
+    keys = torch.cat([t[:, None].to(c.dtype), c], dim=1)
+    unique, index = torch.unique(keys, dim=0, return_inverse=True)
+    if 2 * len(unique) > len(keys):
+        return None
+    if len(unique) < MIN_SHARED_ROWS:
+        unique = torch.cat([unique, unique[:1].expand(MIN_SHARED_ROWS - len(unique), -1)])
+    return unique[:, 0].long(), unique[:, 1:], index
 
 
 def build_denoiser(robot, preset="cpu") -> Denoiser:
