@@ -13,8 +13,6 @@ on one batch of the size the DDIM sampler uses (``--batch``, default 4096) whose
 * ``forward``: ``denoiser(x, t, c)`` as the studies call it, which computes the embeddings and FiLM
   scale and shift once per distinct (t, c) row (:func:`ikgeo.diffusion.model.shared_rows`); checked
   bit-identical to the baseline;
-* ``blocks_only``: :meth:`Denoiser.trunk` given a precomputed FiLM input ``mod``, the floor if the
-  embeddings were free;
 * ``exp_mish``: the forward with every Mish computed as x·n/(n+2), n = eˣ(eˣ+2) (eˣ with x
   clipped at 20, where the ratio is 1 in float32), which equals x·tanh(softplus(x)) in exact
   arithmetic; it changes the output by rounding, so adopting it means re-measuring every page and the
@@ -174,7 +172,6 @@ def main() -> None:
         baseline = _time(row_by_row, args.repeat)
         forward = _time(lambda: net(x, t, c), args.repeat)
         shared_equal = bool(torch.equal(net(x, t, c), base_out))
-        blocks = _time(lambda: net.trunk(x, mod), args.repeat)
         with torch.profiler.profile() as prof:
             for _ in range(3):
                 net(x, t, c)
@@ -197,7 +194,6 @@ def main() -> None:
            "conditions": args.conditions, "threads": args.threads,
            "row_by_row_s": baseline, "forward_s": forward, "forward_over_row_by_row": forward / baseline,
            "shared_rows_bit_identical": shared_equal,
-           "blocks_only_s": blocks, "blocks_only_over_row_by_row": blocks / baseline,
            "exp_mish_s": exp_mish, "exp_mish_over_forward": exp_mish / forward, "exp_mish_max_abs_diff": exp_diff,
            "mish_share": self_us.get("aten::mish", 0) / total_us, "addmm_share": self_us.get("aten::addmm", 0) / total_us,
            "func_jvp_s": func_jvp_s, "jvp_s": jvp_s, "func_jvp_over_forward": func_jvp_s / forward,
@@ -210,7 +206,7 @@ def main() -> None:
           f"{args.threads} threads): row by row {1e3 * baseline:.1f} ms ({B / baseline:,.0f} rows/s, "
           f"{out['row_by_row_gmacs_per_s']:.1f} GMAC/s); shared FiLM input {forward / baseline:.2f}× of it "
           f"(bit-identical: {shared_equal}; addmm {100 * out['addmm_share']:.0f} %, mish "
-          f"{100 * out['mish_share']:.0f} % of its self time); blocks only {blocks / baseline:.2f}×; exp-form Mish "
+          f"{100 * out['mish_share']:.0f} % of its self time); exp-form Mish "
           f"{exp_mish / forward:.2f}× the forward (max |Δ| {exp_diff:.1e}); torch.func.jvp "
           f"{func_jvp_s / forward:.2f}× and the hand-written jvp {jvp_s / forward:.2f}× the forward "
           f"(tangents differ by ≤ {jvp_rel:.1e} relative)")
