@@ -80,10 +80,10 @@ def manual_jvp(net, x: torch.Tensor, dx: torch.Tensor, t: torch.Tensor, c: torch
     h, dh = net.inp(x), F.linear(dx, net.inp.weight)
     for block in net.blocks:
         scale, shift = block.film(mod).chunk(2, dim=1)
+        gain = 1 + scale  # as FiLMBlock.forward: on the distinct rows, then gathered
         if index is not None:
-            scale, shift = scale[index], shift[index]
+            gain, shift = gain[index], shift[index]
         n, dn = _layer_norm_jvp(block.norm, h, dh)
-        gain = 1 + scale
         lin1, act, lin2 = block.mlp
         a = lin1(n * gain + shift)
         tsp = torch.tanh(F.softplus(a))  # mish'(a) = tanh(softplus(a)) + a·sigmoid(a)·(1 − tanh²(softplus(a)))
