@@ -17,18 +17,22 @@ on one batch of the size the DDIM sampler uses (``--batch``, default 4096) whose
   clipped at 20, where the ratio is 1 in float32), which equals x·tanh(softplus(x)) in exact
   arithmetic; it changes the output by rounding, so adopting it means re-measuring every page and the
   training history (not adopted);
-* ``func_jvp``: ``torch.func.jvp`` of the forward in x, what each step of the interpolation's derivative
-  pass costs (value and tangent), and ``jvp``: :func:`manual_jvp`, the same derivative written out layer
-  by layer (its value is bit-identical to the forward; the largest relative difference of its tangent from
-  ``torch.func.jvp``'s is reported). Adopting it changes ρ, ν and τ by rounding, so it would re-measure the
-  interpolation study of every kept training-history checkpoint (not adopted);
+* ``func_jvp``: ``torch.func.jvp`` of the forward in x with grad mode on, what each step of the
+  interpolation's derivative pass cost until 2026-12-19 (value and tangent); ``func_jvp_no_grad``: the same
+  under ``torch.no_grad()`` (Mish's forward-mode rule becomes one fused kernel); ``jvp``: what
+  :func:`ikgeo.analysis.interpolation.directional_derivative` does now, torch.func.jvp under no_grad of
+  :func:`ikgeo.diffusion.forward_mode.constant_weight_copy` (linear layers with the weights held constant).
+  Its value is checked bit-identical to the forward and its tangent to ``func_jvp_no_grad``'s; the largest
+  relative difference of its tangent from ``func_jvp``'s is reported;
 * the share of ``aten::mish`` and ``aten::addmm`` in the forward's self time (torch profiler);
 * ``pages``: the forward rows each of the two pages evaluates at the preset's parameters (counted
   from the studies' defaults and, for interpolation, the t̄ its results file chose), in forward
-  equivalents (a derivative row counts ``func_jvp`` / ``forward``), and the network time that predicts at the
+  equivalents (a derivative row counts ``jvp`` / ``forward``), and the network time that predicts at the
   measured rate.
 
-Ratios are to ``row_by_row`` unless named otherwise.
+Ratios are to ``row_by_row`` unless named otherwise. The variants are timed round-robin (one call of each in
+turn, ``--repeat`` rounds, the median per variant), so a drift in the machine's speed during the run (up to 1.6×
+between runs on the shared development machine) hits all of them alike.
 
     python benchmarks/bench_forward.py [--robot panda] [--batch 4096] [--conditions 15] [--repeat 20] [--threads 2]
 """
@@ -43,12 +47,11 @@ import time
 from pathlib import Path
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 from torch.func import jvp
 
 import ikgeo
-from ikgeo.diffusion.model import shared_rows
+from ikgeo.diffusion.forward_mode import constant_weight_copy, jvp_in_input
 from ikgeo.paths import write_json
 
 
@@ -61,48 +64,17 @@ class ExpMish(nn.Module):
         return x * n / (n + 2)
 
 
-def _layer_norm_jvp(norm: nn.LayerNorm, h: torch.Tensor, dh: torch.Tensor):
-    """(norm(h), its derivative along dh): with n = (h − μ)/σ and g = dh − mean(dh), dn = (g − n·mean(n·g))/σ,
-    times the affine weight, if any (the value is the module's own, bit for bit)."""
-    out = norm(h)
-    n = out if norm.weight is None else F.layer_norm(h, norm.normalized_shape, eps=norm.eps)
-    inv_sigma = torch.rsqrt(h.var(dim=-1, unbiased=False, keepdim=True) + norm.eps)
-    g = dh - dh.mean(dim=-1, keepdim=True)
-    dn = (g - n * (n * g).mean(dim=-1, keepdim=True)) * inv_sigma
-    return out, (dn if norm.weight is None else dn * norm.weight)
-
-
-def manual_jvp(net, x: torch.Tensor, dx: torch.Tensor, t: torch.Tensor, c: torch.Tensor):
-    """(ε̂ (B,d), Dε̂/Dx · dx (B,d)) of ``net`` (a :class:`Denoiser` in eval mode), layer by layer."""
-    shared = shared_rows(t, c)
-    t_u, c_u, index = (t, c, None) if shared is None else shared
-    mod = net.embed(t_u, c_u, x.dtype)
-    h, dh = net.inp(x), F.linear(dx, net.inp.weight)
-    for block in net.blocks:
-        scale, shift = block.film(mod).chunk(2, dim=1)
-        gain = 1 + scale  # as FiLMBlock.forward: on the distinct rows, then gathered
-        if index is not None:
-            gain, shift = gain[index], shift[index]
-        n, dn = _layer_norm_jvp(block.norm, h, dh)
-        lin1, act, lin2 = block.mlp
-        a = lin1(n * gain + shift)
-        tsp = torch.tanh(F.softplus(a))  # mish'(a) = tanh(softplus(a)) + a·sigmoid(a)·(1 − tanh²(softplus(a)))
-        da = (tsp + a * torch.sigmoid(a) * (1 - tsp * tsp)) * F.linear(dn * gain, lin1.weight)
-        h, dh = h + lin2(act(a)), dh + F.linear(da, lin2.weight)
-    n, dn = _layer_norm_jvp(net.out_norm, h, dh)
-    return net.out(n), F.linear(dn, net.out.weight)
-
-
-def _time(fn, repeat: int) -> float:
-    """Median seconds of ``repeat`` calls of ``fn`` after two warm-up calls."""
-    for _ in range(2):
-        fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return sorted(times)[len(times) // 2]
+def _time_round_robin(fns: dict, repeat: int) -> dict:
+    """Median seconds per call of each of ``fns`` (name -> callable), calls interleaved round-robin after two
+    warm-up rounds."""
+    times = {name: [] for name in fns}
+    for r in range(repeat + 2):
+        for name, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            if r >= 2:
+                times[name].append(time.perf_counter() - t0)
+    return {name: sorted(ts)[len(ts) // 2] for name, ts in times.items()}
 
 
 def _swap_mish(module: nn.Module) -> nn.Module:
@@ -145,7 +117,7 @@ def main() -> None:
     ap.add_argument("--preset", default="cpu", choices=["smoke", "cpu", "paper"])
     ap.add_argument("--batch", type=int, default=4096, help="rows per forward pass (the DDIM sampler's chunk)")
     ap.add_argument("--conditions", type=int, default=15, help="distinct conditions among the batch's rows")
-    ap.add_argument("--repeat", type=int, default=20, help="timed calls per variant (the median is reported)")
+    ap.add_argument("--repeat", type=int, default=20, help="timed rounds, one call of each variant per round (the median is reported)")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json", type=Path, default=None, help="also write the figures to this JSON file")
     args = ap.parse_args()
@@ -162,31 +134,33 @@ def main() -> None:
     c = torch.randn(args.conditions, 15)[torch.randint(0, args.conditions, (B,))]
     t = torch.full((B,), 50, dtype=torch.long)
 
+    constant = constant_weight_copy(net)
+    swapped = _swap_mish(copy.deepcopy(net))
+    no_grad = torch.no_grad()
+
+    def row_by_row():
+        return net.trunk(x, net.embed(t, c, x.dtype))
+
+    variants = {"row_by_row": no_grad(row_by_row), "forward": no_grad(lambda: net(x, t, c)),
+                "exp_mish": no_grad(lambda: swapped(x, t, c)),
+                "func_jvp": lambda: jvp(lambda z: net(z, t, c), (x,), (v,)),
+                "func_jvp_no_grad": lambda: jvp_in_input(lambda z: net(z, t, c), x, v),
+                "jvp": lambda: jvp_in_input(lambda z: constant(z, t, c), x, v)}
+    med = _time_round_robin(variants, args.repeat)
+    baseline, forward = med["row_by_row"], med["forward"]
     with torch.no_grad():
-        mod = net.embed(t, c, x.dtype)
-        base_out = net.trunk(x, mod)
-
-        def row_by_row():
-            return net.trunk(x, net.embed(t, c, x.dtype))
-
-        baseline = _time(row_by_row, args.repeat)
-        forward = _time(lambda: net(x, t, c), args.repeat)
+        base_out = row_by_row()
         shared_equal = bool(torch.equal(net(x, t, c), base_out))
         with torch.profiler.profile() as prof:
             for _ in range(3):
                 net(x, t, c)
-        self_us = {e.key: e.self_cpu_time_total for e in prof.key_averages()}
-        total_us = sum(self_us.values())
-        swapped = _swap_mish(copy.deepcopy(net))
-        exp_mish = _time(lambda: swapped(x, t, c), args.repeat)
         exp_diff = float((swapped(x, t, c) - base_out).abs().max())
-        jvp_s = _time(lambda: manual_jvp(net, x, v, t, c), args.repeat)
-        mine = manual_jvp(net, x, v, t, c)
-    func_jvp_s = _time(lambda: jvp(lambda z: net(z, t, c), (x,), (v,)), args.repeat)
-    ref = jvp(lambda z: net(z, t, c), (x,), (v,))
+    self_us = {e.key: e.self_cpu_time_total for e in prof.key_averages()}
+    total_us = sum(self_us.values())
+    mine, no_grad_ref, ref = variants["jvp"](), variants["func_jvp_no_grad"](), variants["func_jvp"]()
     jvp_rel = float(((mine[1] - ref[1]).norm(dim=1) / ref[1].norm(dim=1)).max())
     macs = sum(m.in_features * m.out_features for m in net.modules() if isinstance(m, nn.Linear))
-    rows = page_rows(args.robot, args.preset, func_jvp_s / forward)
+    rows = page_rows(args.robot, args.preset, med["jvp"] / forward)
     rate = B / forward
 
     params = sum(p.numel() for p in net.parameters())
@@ -194,11 +168,14 @@ def main() -> None:
            "conditions": args.conditions, "threads": args.threads,
            "row_by_row_s": baseline, "forward_s": forward, "forward_over_row_by_row": forward / baseline,
            "shared_rows_bit_identical": shared_equal,
-           "exp_mish_s": exp_mish, "exp_mish_over_forward": exp_mish / forward, "exp_mish_max_abs_diff": exp_diff,
+           "exp_mish_s": med["exp_mish"], "exp_mish_over_forward": med["exp_mish"] / forward, "exp_mish_max_abs_diff": exp_diff,
            "mish_share": self_us.get("aten::mish", 0) / total_us, "addmm_share": self_us.get("aten::addmm", 0) / total_us,
-           "func_jvp_s": func_jvp_s, "jvp_s": jvp_s, "func_jvp_over_forward": func_jvp_s / forward,
-           "jvp_over_forward": jvp_s / forward, "jvp_over_func_jvp": jvp_s / func_jvp_s,
-           "jvp_primal_bit_identical": bool(torch.equal(mine[0], base_out)), "jvp_max_rel_diff": jvp_rel,
+           "func_jvp_s": med["func_jvp"], "func_jvp_no_grad_s": med["func_jvp_no_grad"], "jvp_s": med["jvp"],
+           "func_jvp_over_forward": med["func_jvp"] / forward,
+           "func_jvp_no_grad_over_forward": med["func_jvp_no_grad"] / forward,
+           "jvp_over_forward": med["jvp"] / forward, "jvp_over_func_jvp": med["jvp"] / med["func_jvp"],
+           "jvp_primal_bit_identical": bool(torch.equal(mine[0], base_out)),
+           "jvp_tangent_equals_no_grad": bool(torch.equal(mine[1], no_grad_ref[1])), "jvp_max_rel_diff": jvp_rel,
            "rows_per_s": rate, "row_by_row_rows_per_s": B / baseline, "macs_per_row": macs,
            "row_by_row_gmacs_per_s": B / baseline * macs / 1e9,
            "pages": {name: {"forward_rows": r, "network_s": r / rate} for name, r in rows.items()}}
@@ -207,9 +184,10 @@ def main() -> None:
           f"{out['row_by_row_gmacs_per_s']:.1f} GMAC/s); shared FiLM input {forward / baseline:.2f}× of it "
           f"(bit-identical: {shared_equal}; addmm {100 * out['addmm_share']:.0f} %, mish "
           f"{100 * out['mish_share']:.0f} % of its self time); exp-form Mish "
-          f"{exp_mish / forward:.2f}× the forward (max |Δ| {exp_diff:.1e}); torch.func.jvp "
-          f"{func_jvp_s / forward:.2f}× and the hand-written jvp {jvp_s / forward:.2f}× the forward "
-          f"(tangents differ by ≤ {jvp_rel:.1e} relative)")
+          f"{med['exp_mish'] / forward:.2f}× the forward (max |Δ| {exp_diff:.1e}); torch.func.jvp "
+          f"{med['func_jvp'] / forward:.2f}×, under no_grad {med['func_jvp_no_grad'] / forward:.2f}×, and with the "
+          f"weights held constant (the package's) {med['jvp'] / forward:.2f}× the forward (tangent within "
+          f"{jvp_rel:.1e} relative of the grad-mode one)")
     for name, r in out["pages"].items():
         print(f"  {name} page: {r['forward_rows'] / 1e6:.2f}M forward rows → {r['network_s']:.0f} s of network time")
     if args.json:

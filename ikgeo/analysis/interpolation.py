@@ -9,7 +9,8 @@ error of every decoded configuration is measured.
 
 Local-flattening diagnostics along the straight path x(α) = (1−α) x_a + α x_b with unit
 direction v̂ = (x_b − x_a)/‖x_b − x_a‖ and u(α) = Dg_c(x(α)) v̂ (``torch.func.jvp``
-through the whole decode, atan2 included):
+through the whole decode, atan2 included, with the network's weights held constant:
+:mod:`ikgeo.diffusion.forward_mode`):
 
 * ρ(α) = ‖u(α)‖ (rad per latent unit), ν(α) = ‖x_b − x_a‖ ρ(α) (rad per unit α);
 * τ(α) = ‖Π_{ker Dh_c(q(α))} u(α)‖ / ‖u(α)‖, the tangent overlap, against the
@@ -19,12 +20,14 @@ through the whole decode, atan2 included):
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import torch
-from torch.func import jvp
 
 from ikgeo.constraints import Constraint
 from ikgeo.diffusion.ddim import decode_from, invert
+from ikgeo.diffusion.forward_mode import constant_weight_copy, jvp_in_input
 
 __all__ = ["PERCENTILES", "select_pairs", "latent_paths", "decode_paths", "directional_derivative",
            "diagnostics", "wrapped_distance"]
@@ -80,8 +83,10 @@ def decode_paths(tm, x: torch.Tensor, c: torch.Tensor, t_bar: int) -> torch.Tens
 
 
 def directional_derivative(tm, x: torch.Tensor, v: torch.Tensor, c: torch.Tensor, t_bar: int):
-    """(q, u): decoded q (B,n) and u = Dg_c(x) v (B,n), forward-mode through DDIM and atan2."""
-    return jvp(lambda z: decode_paths(tm, z, c, t_bar), (x,), (v,))
+    """(q, u): decoded q (B,n) and u = Dg_c(x) v (B,n), forward-mode (``torch.func.jvp``) through DDIM and
+    atan2; q is bit-identical to :func:`decode_paths`."""
+    constant = dataclasses.replace(tm, denoiser=constant_weight_copy(tm.denoiser))
+    return jvp_in_input(lambda z: decode_paths(constant, z, c, t_bar), x, v)
 
 
 def _chunked(fn, *arrays, chunk: int):

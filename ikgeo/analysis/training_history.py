@@ -202,7 +202,7 @@ STUDY_MODULES = {
     "intrinsic_dim": ("ikgeo.analysis.id_study", "ikgeo.analysis.intrinsic_dim", "ikgeo.analysis.score_anatomy",
                       "ikgeo.diffusion.evaluate", "ikgeo.diffusion.ddim", "ikgeo.constraints"),
     "interpolation": ("ikgeo.analysis.interp_study", "ikgeo.analysis.interpolation", "ikgeo.diffusion.ddim",
-                      "ikgeo.constraints"),
+                      "ikgeo.diffusion.forward_mode", "ikgeo.constraints"),
 }
 STUDIES = tuple(STUDY_MODULES)
 
