@@ -8,12 +8,15 @@ more than it must when the network's weights are constants (measured on the ``cp
 * with grad mode on, the forward-mode rule of Mish is built from a dozen elementwise operations (PyTorch's
   twice-differentiable form); under ``torch.no_grad()`` it is one fused kernel (``mish_backward``).
   Forward-mode derivatives do not depend on grad mode, so :func:`jvp_in_input` runs the jvp under it;
-* ``nn.Linear``'s rule also forms the product of the input with a zero weight tangent.
-  :func:`constant_weight_copy` gives a copy of the network whose linear layers use a rule with the weights
-  held constant: tangent = F.linear(input tangent, W).
+* ``nn.Linear``'s rule also multiplies by the weights' tangent, a zero tensor when they are constants (the
+  profiler shows twice the matrix products of the hand-written rule). :func:`constant_weight_copy` gives a
+  copy of the network whose linear layers use a rule with the weights held constant:
+  tangent = F.linear(input tangent, W).
 
-Both leave the value bit-identical to the network's forward, and the first is the only one that changes the
-tangent (by rounding: ≤ 6e-7 relative on that checkpoint; tested against finite differences).
+Together they bring the jvp from 4.1–4.6× the cost of a forward to 2.7× (both ``cpu`` checkpoints, 4096 rows).
+Both leave the value bit-identical to the network's forward; the linear rule leaves the tangent bit-identical
+too, and grad mode changes it by rounding only (≤ 9e-7 relative on both checkpoints; tested against finite
+differences).
 """
 
 from __future__ import annotations
