@@ -20,9 +20,9 @@ from pathlib import Path
 import torch
 
 import ikgeo
-from ikgeo.paths import write_json
 from ikgeo.diffusion.schedule import Schedule
 from ikgeo.diffusion.train import train
+from ikgeo.paths import write_json
 
 
 def bare_steps_per_s(robot: str, preset, steps: int) -> float:

@@ -2,20 +2,32 @@
 
 Public names: :func:`load_robot` (UR5 / Panda kinematics and analytic IK; further arms
 with :func:`register_robot` and :class:`RobotSpec`, or from the modules named in
-``IKGEO_PLUGINS``),
-:data:`FAMILIES` and :class:`Constraint` (the seven task-space constraint families),
-:mod:`ikgeo.data` (``ikgeo.data.build``), :func:`build_denoiser` and :func:`load_model`
-(the diffusion model), :data:`PRESETS`.
+``IKGEO_PLUGINS``), :data:`FAMILIES` and :class:`Constraint` (the seven task-space constraint
+families), :mod:`ikgeo.data` (``ikgeo.data.build``), :data:`PRESETS` and :func:`get_preset`, and
+:func:`build_denoiser` and :func:`load_model` (the diffusion model). Importing the package does not
+import torch: the diffusion names load :mod:`ikgeo.diffusion` on first use.
 """
 
-from ikgeo.constraints import FAMILIES, FAMILY_NAMES, Constraint, Family, encode_conditions, get_family
-from ikgeo.robots import ROBOTS, Robot, RobotSpec, load_plugins, load_robot, register_robot
-from ikgeo.presets import PRESETS, get_preset
 from ikgeo import data
-from ikgeo.diffusion import build_denoiser, load_model
+from ikgeo.constraints import FAMILIES, FAMILY_NAMES, Constraint, Family, encode_conditions, get_family
+from ikgeo.presets import PRESETS, get_preset
+from ikgeo.robots import ROBOTS, Robot, RobotSpec, load_plugins, load_robot, register_robot
 
-__all__ = ["ROBOTS", "Robot", "RobotSpec", "load_robot", "register_robot", "FAMILIES", "FAMILY_NAMES", "Family", "Constraint",
-           "encode_conditions", "get_family", "PRESETS", "get_preset", "data", "build_denoiser", "load_model"]
+__all__ = ["FAMILIES", "FAMILY_NAMES", "PRESETS", "ROBOTS", "Constraint", "Family", "Robot", "RobotSpec",
+           "build_denoiser", "data", "encode_conditions", "get_family", "get_preset", "load_model", "load_robot",
+           "register_robot"]
 __version__ = "0.1.0"
+
+_DIFFUSION_NAMES = ("build_denoiser", "load_model")
+
+
+def __getattr__(name: str):
+    """The diffusion model's entry points, imported on first use (they need torch, kinematics does not)."""
+    if name in _DIFFUSION_NAMES:
+        import ikgeo.diffusion  # deferred: torch is heavy and kinematics-only users never need it
+
+        return getattr(ikgeo.diffusion, name)
+    raise AttributeError(f"module 'ikgeo' has no attribute {name!r}")
+
 
 load_plugins()

@@ -17,6 +17,10 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
+from ikgeo._checks import check_choice
+from ikgeo.presets import get_preset
+from ikgeo.robots import ROBOTS
+
 __all__ = ["SECTIONS", "AFTER", "ONCE", "execute", "build"]
 
 REPO = Path(__file__).resolve().parent.parent
@@ -52,15 +56,12 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     """
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    from ikgeo._checks import check_choice
-    from ikgeo.presets import get_preset
 
     get_preset(preset)
     sections = list(IN_BOOK) if not sections else [check_choice(s, [*SECTIONS, *ONCE], "section") for s in sections]
     out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
     if robots is not None:
-        from ikgeo.robots import ROBOTS
 
         robots = [check_choice(r, list(ROBOTS), "robot") for r in robots]
     todo = [(s, r) for s in sections if s in SECTIONS for r in (SECTIONS[s] if robots is None else robots)]
@@ -102,7 +103,6 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
 def _expected_cost(section: str, robot: str, preset: str) -> tuple[int, int]:
     """A sort key that orders pages by their expected run time: the section's place in ``LONGEST_FIRST``, then the
     size of the robot's network (width² × depth × expansion at ``preset``)."""
-    from ikgeo.presets import get_preset
 
     rank = LONGEST_FIRST[::-1].index(section) if section in LONGEST_FIRST else -1
     m = get_preset(preset).for_robot(robot).model
@@ -147,7 +147,6 @@ def _sanitize(path: Path, robot: str | None) -> None:
     """Name the robot (if any) in the page title and figure labels; drop volatile papermill timings and stderr."""
     import nbformat
 
-    from ikgeo.robots import ROBOTS
 
     nb = nbformat.read(path, as_version=4)
     _merge_parameters(nb)
@@ -193,8 +192,8 @@ def _merge_parameters(nb) -> None:
             continue
         name, value = m.groups()
         pattern = re.compile(rf"^{name}(\s*)=\s*[^#\n]*?(\s*)(#.*)?$", re.M)
-        params.source = pattern.sub(lambda g: f"{name}{g.group(1)}= {value}" + (f"{g.group(2) or '  '}{g.group(3)}"
-                                                                              if g.group(3) else ""), params.source)
+        params.source = pattern.sub(lambda g, name=name, value=value: f"{name}{g.group(1)}= {value}"
+                                    + (f"{g.group(2) or '  '}{g.group(3)}" if g.group(3) else ""), params.source)
     tags = injected.metadata.setdefault("tags", [])
     if "remove-cell" not in tags:
         tags.append("remove-cell")

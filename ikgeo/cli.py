@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import argparse
 
+from ikgeo import book, data
+from ikgeo.analysis import size_ablation as sa
+from ikgeo.analysis.data_study import summarize
+from ikgeo.analysis.training_history import run_history_study
+from ikgeo.analysis.width_probe import probe_dir, run_width_probe, train_probe
+from ikgeo.constraints import FAMILIES, FAMILY_NAMES, Constraint
+from ikgeo.diffusion import load_model
+from ikgeo.diffusion.evaluate import samples_report
+from ikgeo.diffusion.train import train
 from ikgeo.paths import results_dir, write_json
+from ikgeo.presets import WIDTH_PROBES, get_preset
+from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
 
 
 def _robot_names() -> list[str]:
     """Every registered arm: the paper's two and any added by the modules in ``IKGEO_PLUGINS``."""
-    from ikgeo.robots import ROBOTS
-
     return list(ROBOTS)
 
 
@@ -23,20 +32,18 @@ def _families(args) -> int:
     """Print the seven families with their selection vectors and intrinsic dimensions."""
     import numpy as np
 
-    import ikgeo
-
-    robots = [ikgeo.load_robot(name) for name in (ikgeo.ROBOTS if args.robot == "all" else [args.robot])]
+    robots = [load_robot(name) for name in (ROBOTS if args.robot == "all" else [args.robot])]
     rng = np.random.default_rng(args.seed)
     head = f"{'family':<20} {'m':<9} {'k':>2}" + "".join(f" {('ID ' + r.spec.label):>10}" for r in robots)
     print(head)
     print("-" * len(head))
     samples = {r.name: r.random_configurations(10, rng) for r in robots}
-    for name, fam in ikgeo.FAMILIES.items():
+    for name, fam in FAMILIES.items():
         row = f"{name:<20} {''.join(map(str, fam.m[:3]))}|{''.join(map(str, fam.m[3:])):<5} {fam.k:>2}"
         for r in robots:
             q = samples[r.name]
             p, R = r.fk(q)
-            ranks = [np.linalg.matrix_rank(ikgeo.Constraint(name, p[i], R[i]).jacobian(r, q[i]), tol=1e-6) for i in range(len(q))]
+            ranks = [np.linalg.matrix_rank(Constraint(name, p[i], R[i]).jacobian(r, q[i]), tol=1e-6) for i in range(len(q))]
             row += f" {r.n - int(np.median(ranks)):>10}"
         print(row)
     print("\nID = n − rank Dh_c, computed at on-manifold configurations (median of 10).")
@@ -45,12 +52,6 @@ def _families(args) -> int:
 
 def _data(args) -> int:
     """Build (or load from cache) the datasets and write results/<preset>/<robot>/dataset.json."""
-
-    from ikgeo import data
-    from ikgeo.analysis.data_study import summarize
-    from ikgeo.constraints import FAMILY_NAMES
-    from ikgeo.presets import get_preset
-
     preset = get_preset(args.preset)
     robots = _robots(args.robot)
     splits = list(data.SPLITS) if args.split == "all" else [args.split]
@@ -81,7 +82,6 @@ def _train(args) -> int:
     """Train the denoiser of one robot (resumable)."""
     import torch
 
-    from ikgeo.diffusion.train import train
 
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -93,10 +93,6 @@ def _train(args) -> int:
 
 def _samples(args) -> int:
     """Sample-error table of a trained model beside the paper's jointly-trained column."""
-
-    from ikgeo.constraints import FAMILY_NAMES
-    from ikgeo.presets import get_preset
-
     robots = _robots(args.robot)
     preset = get_preset(args.preset)
     for name in robots:
@@ -117,10 +113,6 @@ def _samples(args) -> int:
 def write_samples(robot: str, preset, samples_per_target: int = 10, seed: int = 0, progress: bool = False):
     """Measure the sample-error table of ``robot``'s checkpoint at ``preset`` and write it to
     ``results/<preset>/<robot>/samples.json``; returns the report and the path."""
-    from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import samples_report
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     preset = get_preset(preset)
     report = samples_report(load_model(robot, preset), load_robot(robot), preset,
@@ -136,8 +128,6 @@ def _width_probe(args) -> int:
 
     import torch
 
-    from ikgeo.analysis.width_probe import probe_dir, run_width_probe, train_probe
-    from ikgeo.presets import WIDTH_PROBES
 
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -159,8 +149,6 @@ def _width_probe(args) -> int:
 
 def _history(args) -> int:
     """Measure every committed checkpoint of the preset's run and write training_history.json per robot."""
-    from ikgeo.analysis.training_history import run_history_study
-
     for name in _robots(args.robot):
         res = run_history_study(name, args.preset, seed=args.seed, reuse_results=not args.recompute,
                                 progress=not args.quiet)
@@ -176,8 +164,6 @@ def _ablation(args) -> int:
     import json
     import time
 
-    from ikgeo.analysis import size_ablation as sa
-    from ikgeo.constraints import FAMILY_NAMES
 
     robots = _robots(args.robot)
     families = FAMILY_NAMES if args.family == "all" else [args.family]
@@ -206,12 +192,8 @@ def _positive_int(text: str) -> int:
 
 def _run(args) -> int:
     """Execute the notebooks with papermill into book/ and build the book."""
-    from ikgeo import book
-    from ikgeo.robots import PAPER_ROBOTS
-
     robots = None if args.robot == "all" else [args.robot]
     if args.retrain:
-        from ikgeo.diffusion.train import train
 
         for robot in robots or list(PAPER_ROBOTS):
             run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
@@ -225,13 +207,10 @@ def _run(args) -> int:
 
 def _book(args) -> int:
     """Build the book from the executed notebooks already in book/."""
-    from ikgeo import book
-
     return book.build()
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from ikgeo import book
 
     parser = argparse.ArgumentParser(
         prog="python -m ikgeo",
@@ -373,10 +352,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
     run.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
     run.set_defaults(func=_run)
-    book = sub.add_parser("book", help="build the Jupyter Book into _build/html",
+    book_cmd = sub.add_parser("book", help="build the Jupyter Book into _build/html",
                           description="Build the book with `jupyter-book build . -W` (a warning fails the build) "
                                       "from the executed notebooks already in book/.")
-    book.set_defaults(func=_book)
+    book_cmd.set_defaults(func=_book)
     return parser
 
 

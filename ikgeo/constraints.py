@@ -194,7 +194,7 @@ class Constraint:
             rows.append(so3_log(self.R_star.T @ R))
         elif mode == "axis":
             _, others = self._target_axis_frame()
-            rows.append((R[:, :, self.family.free_axis] @ others.T))
+            rows.append(R[:, :, self.family.free_axis] @ others.T)
         h = np.concatenate(rows, axis=1)
         return h[0] if single else h
 

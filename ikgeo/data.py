@@ -33,10 +33,9 @@ solution set.
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import zlib
 from dataclasses import dataclass
+from importlib.metadata import version
 from pathlib import Path
 
 import numpy as np
@@ -46,15 +45,15 @@ from scipy.spatial.transform import Rotation
 from tqdm.auto import tqdm
 
 from ikgeo._checks import check_choice
-from ikgeo.constraints import FAMILY_NAMES, encode_conditions, get_family
+from ikgeo.constraints import FAMILY_NAMES, Constraint, encode_conditions, get_family
+from ikgeo.paths import atomic_write, cache_dir, writable_dir, write_json
 from ikgeo.presets import content_hash, get_preset
 from ikgeo.robots import PAPER_ROBOTS, load_robot
 
-__all__ = ["Dataset", "build", "SPLITS", "cache_dir", "DATA_VERSION", "sample_shell", "dedup_greedy", "queries_per_round"]
+__all__ = ["Dataset", "build", "SPLITS", "DATA_VERSION", "sample_shell", "dedup_greedy", "queries_per_round"]
 
 SPLITS = ("train", "eval")
 DATA_VERSION = 4  # bump when the generating code changes what it produces
-_REPO = Path(__file__).resolve().parent.parent
 
 
 @dataclass(frozen=True)
@@ -68,7 +67,6 @@ class Dataset:
     R identity), ``target_condition`` (T,15). For ``eval`` every target's rows are its
     complete solution set.
     """
-
     robot: str
     split: str
     q: np.ndarray
@@ -93,8 +91,6 @@ class Dataset:
 
     def constraint(self, target: int):
         """The :class:`ikgeo.Constraint` of one target."""
-        from ikgeo.constraints import Constraint
-
         return Constraint(int(self.target_family[target]), self.target_p[target], self.target_R[target])
 
     def family_targets(self, family) -> np.ndarray:
@@ -368,47 +364,14 @@ def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
 
 
 # ---------------------------------------------------------------------------- cache
-def cache_dir() -> Path:
-    """Cache root: ``$IKGEO_CACHE`` or ``.cache/ikgeo`` in the repository."""
-    return Path(os.environ.get("IKGEO_CACHE", _REPO / ".cache" / "ikgeo"))
-
-
-def _writable_dir(path: Path) -> Path:
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path):
-            pass
-    except OSError as e:
-        raise ValueError(f"cache directory {path} is not writable ({e.strerror}); set IKGEO_CACHE to a writable "
-                         f"directory") from None
-    return path
-
-
 def _library_versions() -> dict[str, str]:
-    from importlib.metadata import version
-
-    import ikgeo
-
-    out = {"ikgeo": ikgeo.__version__, "numpy": np.__version__}
-    for dist in ("scipy", "EAIK", "pin", "example-robot-data"):
+    out = {"numpy": np.__version__}
+    for dist in ("ikgeo", "scipy", "EAIK", "pin", "example-robot-data"):
         try:
             out[dist] = version(dist)
         except Exception:  # pragma: no cover
             out[dist] = "unknown"
     return out
-
-
-def _atomic_write(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` then rename onto ``path``; nothing is left behind on failure."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def dataset_key(robot: str, preset, split: str, seed: int) -> str:
@@ -445,10 +408,10 @@ def build(robot, preset="cpu", split: str = "train", seed: int | None = None, *,
     npz, manifest = root / f"{stem}.npz", root / f"{stem}.json"
     if use_cache and npz.exists() and manifest.exists():
         return _load(npz, robot.name, split)
-    _writable_dir(root)
+    writable_dir(root)
     # one builder per file: a second process asking for the same dataset (two test workers, two runs) waits
     # for the first and then reads its file instead of generating it again
-    with FileLock(_writable_dir(cache_dir() / "locks") / f"{stem}.lock"):
+    with FileLock(writable_dir(cache_dir() / "locks") / f"{stem}.lock"):
         if use_cache and npz.exists() and manifest.exists():
             return _load(npz, robot.name, split)
         return _generate_and_write(robot, preset, split, seed, key, npz, manifest, progress)
@@ -459,18 +422,23 @@ def _load(npz: Path, robot: str, split: str) -> Dataset:
         return Dataset(robot=robot, split=split, **{k: f[k] for k in Dataset.ARRAYS})
 
 
+def _savez(path: Path, arrays: dict) -> None:
+    with open(path, "wb") as f:  # a file object: np.savez would append ".npz" to the temporary's name
+        np.savez(f, **arrays)
+
+
 def _generate_and_write(robot, preset, split: str, seed: int, key: str, npz: Path, manifest: Path,
                         progress: bool) -> Dataset:
     ds = _generate(robot, preset, split, seed, progress)
     arrays = {k: getattr(ds, k) for k in Dataset.ARRAYS}
-    _atomic_write(npz, lambda tmp: np.savez(open(tmp, "wb"), **arrays))
+    atomic_write(npz, lambda tmp: _savez(tmp, arrays))
     meta = {
         "robot": robot.name, "split": split, "preset": preset.name, "seed": seed, "key": key,
         "data_version": DATA_VERSION, "counts": ds.counts(),
         "targets": {name: int((ds.target_family == i).sum()) for i, name in enumerate(FAMILY_NAMES)},
         "sha256": {k: _sha256(v) for k, v in arrays.items()}, "libraries": _library_versions(),
     }
-    _atomic_write(manifest, lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=2) + "\n"))
+    write_json(manifest, meta, indent=2)
     return ds
 
 

@@ -1,12 +1,25 @@
-"""Where things live: the repository, results, models and cache (each overridable by env)."""
+"""Where things live, and how they are written: the repository, results, models, cache; atomic writes.
+
+Every location is overridable by an environment variable: ``IKGEO_RESULTS`` (results files), ``IKGEO_MODELS``
+(checkpoints), ``IKGEO_CACHE`` (datasets, extracted checkpoints). Every file is written through
+:func:`atomic_write`: to a temporary file with a unique name beside the target, then renamed onto it, so a
+reader never sees a half-written file and a failed write leaves the previous one in place.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
+__all__ = ["REPO", "atomic_write", "cache_dir", "model_dir", "models_root", "read_results", "results_dir", "run_dir",
+           "write_json", "write_results", "writable_dir"]
+
 REPO = Path(__file__).resolve().parent.parent
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 
 
 def results_dir(preset: str, robot: str | None = None) -> Path:
@@ -16,14 +29,60 @@ def results_dir(preset: str, robot: str | None = None) -> Path:
     return root if robot is None else root / robot
 
 
-def write_json(path: Path, payload, indent: int = 1) -> Path:
-    """Write ``payload`` as JSON to ``path`` atomically (temp file + rename): never a half-written file."""
+def models_root() -> Path:
+    """``$IKGEO_MODELS`` or ``models/`` in the repo: the runs' folders."""
+    return Path(os.environ.get("IKGEO_MODELS", REPO / "models"))
+
+
+def model_dir(robot: str, name: str) -> Path:
+    """``models/<robot>-<name>/`` (under :func:`models_root`): a run's folder by its name."""
+    return models_root() / f"{robot}-{name}"
+
+
+def run_dir(robot: str, preset) -> Path:
+    """The folder of ``robot``'s run at the resolved ``preset`` (:meth:`ikgeo.config.Preset.run_folder`):
+    ``models/<robot>-<preset>/``, or ``…-w<width>/`` for a robot whose run sets another network."""
+    return models_root() / preset.run_folder(robot)
+
+
+def cache_dir() -> Path:
+    """Cache root: ``$IKGEO_CACHE`` or ``.cache/ikgeo`` in the repository."""
+    return Path(os.environ.get("IKGEO_CACHE", REPO / ".cache" / "ikgeo"))
+
+
+def writable_dir(path: Path, variable: str = "IKGEO_CACHE") -> Path:
+    """``path``, created if needed; ValueError naming ``variable`` when it cannot be written."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path):
+            pass
+    except OSError as e:
+        raise ValueError(f"directory {path} is not writable ({e.strerror}); set {variable} to a writable "
+                         f"directory") from None
+    return path
+
+
+def atomic_write(path: Path, write: Callable[[Path], object]) -> Path:
+    """Call ``write(tmp)`` on a temporary path beside ``path`` (unique per process and call), then rename it onto
+    ``path``; on any failure the temporary is removed and ``path`` is left as it was."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # per process: two writers never share a temp file
-    tmp.write_text(json.dumps(payload, indent=indent) + "\n")
-    os.replace(tmp, path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.chmod(tmp, 0o666 & ~_UMASK)  # as an ordinary write would leave it (mkstemp makes it private)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
     return path
+
+
+def write_json(path: Path, payload, indent: int = 1) -> Path:
+    """Write ``payload`` as JSON to ``path`` atomically (:func:`atomic_write`)."""
+    return atomic_write(path, lambda tmp: tmp.write_text(json.dumps(payload, indent=indent) + "\n"))
 
 
 def write_results(preset: str, robot: str, section: str, payload: dict) -> Path:

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import matplotlib
 import matplotlib.patches
-import matplotlib.ticker
 import matplotlib.pyplot as plt
+import matplotlib.ticker
 import numpy as np
 
+from ikgeo._checks import check_choice
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
@@ -673,7 +674,6 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
     robot in ``id_results`` (``intrinsic_dim.json`` dicts); (b) the mean score spectrum of ``family`` for each of
     them (σ_i / σ_1), with the Score-SVD† gap; (c) the end-effector positions along the decoded linear paths of
     ``family`` in ``interp_result`` (one robot's ``interpolation.json``), opaque at α = 0 to faint at α = 1."""
-    from ikgeo._checks import check_choice
 
     check_choice(family, FAMILY_NAMES, "family")
     if not FAMILIES[family].position_axes:

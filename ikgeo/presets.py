@@ -6,122 +6,23 @@ artifact made from that part, so a changed field never reuses a stale file.
 
 from __future__ import annotations
 
-import hashlib
-import json
-from dataclasses import dataclass, field, fields, replace
-
 from ikgeo._checks import check_choice
-from ikgeo.diffusion.model import ModelConfig
-from ikgeo.diffusion.schedule import Schedule
-from ikgeo.diffusion.train import TrainConfig
+from ikgeo.config import (
+    AblationSettings,
+    DataPreset,
+    FamilySampling,
+    ModelConfig,
+    Preset,
+    RobotRun,
+    TrainConfig,
+    WidthProbe,
+    content_hash,
+)
 
-__all__ = ["FamilySampling", "DataPreset", "RobotRun", "Preset", "PRESETS", "get_preset", "content_hash",
-           "AblationSettings", "ABLATIONS", "WidthProbe", "WIDTH_PROBES"]
-
-
-@dataclass(frozen=True)
-class FamilySampling:
-    """Target sampling of one family (paper Table ``tab:target-sampling``).
-
-    ``targets``: number of training targets; ``cap``: configurations kept per target after
-    near-duplicate removal (None = every branch, SE(3)); ``queries``: full-pose IK queries
-    drawn per target and round for the random-query families, repeated (up to
-    ``DataPreset.max_rounds``) for the targets whose cap is not yet reached; the grid
-    families (Orientation: the grid ball; Line+Orientation: the 30×30 grid) and SE(3)
-    make one fixed set of queries and ignore it.
-    """
-
-    targets: int
-    cap: int | None
-    queries: int
+__all__ = ["ABLATIONS", "PRESETS", "WIDTH_PROBES", "AblationSettings", "DataPreset", "FamilySampling", "Preset",
+           "RobotRun", "WidthProbe", "content_hash", "get_preset"]
 
 
-@dataclass(frozen=True)
-class DataPreset:
-    """Everything that determines a dataset (apart from robot, split and seed)."""
-
-    families: tuple[tuple[str, FamilySampling], ...]
-    eval_targets: int = 30  # held-out targets per family (ID uses the first 15, interpolation all 30)
-    id_targets: int = 15
-    id_samples_per_target: int = 5
-    dedup_tol: float = 0.05  # rad, ℓ2 in raw joint angles (Appendix "IK solver and solution recovery")
-    ball_radius: float = 0.20  # m, Orientation: the position grid ball about the seed
-    ball_points_per_axis: int = 9  # cubic grid inside the ball (∩ shell)
-    line_orientation_grid: tuple[int, int] = (30, 30)  # (p_x values, rotations about e_z)
-    eval_rounds: int = 2  # eval split (no cap): rounds of queries that make each held-out target's set
-    max_rounds: int = 8  # random-query families: rounds of ``queries`` per unfinished target until the cap binds
-    max_target_draws: int = 3  # candidate targets drawn per required target before giving up (unreachable ones)
-    chunk_targets: int = 64  # targets processed together (bounds memory; part of the random stream's order)
-    chunk_queries: int = 4096  # IK queries per batched call (bounds memory; does not change results)
-
-    def sampling(self, family: str) -> FamilySampling:
-        """The :class:`FamilySampling` of ``family``."""
-        return dict(self.families)[family]
-
-
-@dataclass(frozen=True)
-class RobotRun:
-    """One robot's run at a preset that departs from the preset's network: ``model`` replaces the preset's
-    :class:`ModelConfig`, and the preset's schedule is cut at the cycle end ``steps``
-    (:meth:`TrainConfig.cut_at`: the same learning rate at every step before it). The run lives in
-    ``models/<robot>-<preset>-w<width>/``."""
-
-    model: ModelConfig
-    steps: int
-
-
-@dataclass(frozen=True)
-class Preset:
-    """A named preset: data, diffusion schedule, network sizes and training settings.
-
-    ``robot_runs``: (robot, :class:`RobotRun`) pairs for the robots whose run departs from ``model`` and
-    ``train``; :meth:`for_robot` gives the preset a robot is trained and read with.
-    """
-
-    name: str
-    data: DataPreset
-    model: ModelConfig = ModelConfig()
-    train: TrainConfig = TrainConfig()
-    diffusion: Schedule = Schedule()
-    seed: int = 0
-    eval_samples_per_target: int = 10  # DDIM samples per held-out target for sample-error tables
-    notes: str = field(default="", compare=False)
-    robot_runs: tuple[tuple[str, RobotRun], ...] = field(default=(), metadata={"omit_if_default": True})
-
-    def for_robot(self, robot: str) -> Preset:
-        """This preset as ``robot``'s run uses it: its :class:`RobotRun`'s network and schedule cut, if it has
-        one, and ``robot_runs`` emptied (so a robot without one gets the preset's own settings and hash)."""
-        run = dict(self.robot_runs).get(robot)
-        if run is None:
-            return replace(self, robot_runs=())
-        return replace(self, model=run.model, train=self.train.cut_at(run.steps), robot_runs=())
-
-    def run_folder(self, robot: str) -> str:
-        """The folder name of ``robot``'s run under ``models/``: ``<robot>-<preset>``, with ``-w<width>`` when
-        its :class:`RobotRun` sets another network."""
-        run = dict(self.robot_runs).get(robot)
-        return f"{robot}-{self.name}" + (f"-w{run.model.width}" if run is not None else "")
-
-
-def content_hash(obj) -> str:
-    """Stable 16-hex-digit sha256 of a dataclass (or any JSON-able object).
-
-    A dataclass field whose metadata sets ``omit_if_default`` is left out while it holds its
-    default, so adding such a field does not change the hash of existing presets.
-    """
-    text = json.dumps(_hash_payload(obj), sort_keys=True, default=str, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
-def _hash_payload(obj):
-    if hasattr(obj, "__dataclass_fields__"):
-        return {f.name: _hash_payload(getattr(obj, f.name)) for f in fields(obj)
-                if not (f.metadata.get("omit_if_default") and getattr(obj, f.name) == f.default)}
-    if isinstance(obj, (list, tuple)):
-        return [_hash_payload(v) for v in obj]
-    if isinstance(obj, dict):
-        return {k: _hash_payload(v) for k, v in obj.items()}
-    return obj
 
 
 def _families(**rows: tuple[int, int | None, int]) -> tuple[tuple[str, FamilySampling], ...]:
@@ -199,22 +100,6 @@ PRESETS: dict[str, Preset] = {
 }
 
 
-@dataclass(frozen=True)
-class AblationSettings:
-    """The training-set-size ablation at one preset (paper Appendix ``app:samples``).
-
-    ``sizes``: the N grid (training configurations per per-family model); ``model`` /
-    ``train``: every per-family model's network and optimisation; ``samples_per_target``:
-    DDIM samples per held-out target of the family for the error medians.
-    """
-
-    sizes: tuple[int, ...]
-    model: ModelConfig
-    train: TrainConfig
-    samples_per_target: int = 10
-    seed: int = 0
-
-
 # paper: N from 500 to 40,000 (the intermediate grid points are not stated; ours are
 # log-spaced), the joint model's architecture and optimisation (Appendix app:samples).
 # cpu: sized to the 60-minute budget on the 2-core machine (two cells at a time, one
@@ -231,22 +116,6 @@ ABLATIONS: dict[str, AblationSettings] = {
     "paper": AblationSettings(sizes=(500, 1_000, 2_500, 5_000, 10_000, 20_000, 40_000), model=ModelConfig(),
                               train=TrainConfig()),
 }
-
-
-@dataclass(frozen=True)
-class WidthProbe:
-    """A wider network trained through the first cosine cycles of the preset's schedule and measured like the
-    preset's own run (:mod:`ikgeo.analysis.width_probe`): does width buy more per step, or per unit of training
-    work, than the preset's network?
-
-    ``model``: the wider denoiser; ``steps``: training steps, a cycle end of the preset's schedule (so every
-    step's learning rate equals the preset run's, whose checkpoint at each cycle end is in the history). The
-    probe is extended a cycle at a time by raising ``steps`` to the next cycle end; each finished cycle end is
-    committed, and measured, like the run's.
-    """
-
-    model: ModelConfig
-    steps: int
 
 
 # cpu: 384 wide (4.16M parameters against 1.85M), the widest size that trains the 60,000 steps of the first

@@ -7,6 +7,9 @@ import json
 import subprocess
 from pathlib import Path
 
+from ikgeo.paths import results_dir, run_dir
+from ikgeo.presets import get_preset
+
 __all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_mark", "verdict_table",
            "word_list"]
 
@@ -28,7 +31,6 @@ def _results_stamps(preset: str, files) -> str:
     these hashes with the committed files, so a page executed against other results than those is caught."""
     import hashlib
 
-    from ikgeo.paths import results_dir
 
     stamps = []
     for name in files:
@@ -41,9 +43,8 @@ def _results_stamps(preset: str, files) -> str:
 def provenance(robot: str, preset: str, results=()) -> str:
     """One Markdown line: preset, checkpoint sha256 and step, git commit, date, and the sha256 of each results
     file named in ``results`` (section names, e.g. ``["interpolation"]``: ``<robot>/<section>.json``)."""
-    from ikgeo.diffusion.train import run_dir
 
-    folder = run_dir(robot, preset)
+    folder = run_dir(robot, get_preset(preset))
     meta_path = folder / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     sha = meta.get("ema_sha256", "none")[:12]

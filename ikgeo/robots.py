@@ -19,7 +19,7 @@ end of the actuated chain, so every joint moves them.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property, lru_cache
+from functools import cache, cached_property
 from importlib.metadata import distribution
 from pathlib import Path
 
@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ikgeo._checks import as_batch
+from ikgeo.ik import make_solver
 
 __all__ = ["ROBOTS", "PAPER_ROBOTS", "RobotSpec", "Robot", "load_robot", "register_robot", "load_plugins", "urdf_path"]
 
@@ -41,7 +42,6 @@ class RobotSpec:
     ``label`` are used by the figures; ``locked_joints`` are removed from the model at 0
     (e.g. gripper fingers).
     """
-
     name: str
     urdf: str  # path inside example-robot-data's ``robots/`` folder, or an absolute path
     ee_frame: str
@@ -115,7 +115,6 @@ class Robot:
     Attributes: ``name``, ``n`` (joints), ``lower`` / ``upper`` (n,) joint limits in rad,
     ``ee_frame``, ``spec`` (the :class:`RobotSpec`), ``model`` (the Pinocchio model).
     """
-
     def __init__(self, spec: RobotSpec):
         self.spec = spec
         self.name = spec.name
@@ -224,8 +223,6 @@ class Robot:
     @cached_property
     def solver(self):
         """The analytic IK solver of this arm (see :mod:`ikgeo.ik`)."""
-        from ikgeo.ik import make_solver
-
         return make_solver(self)
 
     def ik(self, p, R, **kwargs) -> np.ndarray:
@@ -241,7 +238,7 @@ class Robot:
         return self.solver.solve_batch(p, R, **kwargs)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _load(name: str) -> Robot:
     return Robot(ROBOTS[name])
 

@@ -12,8 +12,8 @@ import re
 
 import pytest
 
-from ikgeo.diffusion.train import run_dir
-from ikgeo.paths import REPO
+from ikgeo.paths import REPO, run_dir
+from ikgeo.presets import get_preset
 from ikgeo.robots import ROBOTS
 
 BOOK = REPO / "book" / "results"
@@ -55,7 +55,7 @@ def test_page_matches_committed_files(page):
     robot = page.removesuffix(".ipynb").rsplit("_", 1)[-1]
     for run, sha, step in CHECKPOINT.findall(text):
         if robot in ROBOTS:  # a robot's page reads that robot's current run, not a run it replaced
-            assert run == run_dir(robot, "cpu").name, f"{page} was executed with {run}, not the {robot}'s run; {fix}"
+            assert run == run_dir(robot, get_preset("cpu")).name, f"{page} was executed with {run}, not the {robot}'s run; {fix}"
         meta = json.loads((REPO / "models" / run / "meta.json").read_text())
         assert (meta["ema_sha256"][:12], meta["steps"]) == (sha, int(step)), \
             f"{page} was executed with another {run} checkpoint (step {step}); {fix}"

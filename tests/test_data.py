@@ -45,7 +45,7 @@ def test_every_row_satisfies_its_target(smoke_sets, robot_name, split):
 
 def test_near_duplicates_removed_and_caps(smoke_sets):
     preset = get_preset("smoke").data
-    for (robot_name, split), ds in smoke_sets.items():
+    for (_robot_name, split), ds in smoke_sets.items():
         for t in range(len(ds.target_family)):
             fam = ikgeo.FAMILY_NAMES[ds.target_family[t]]
             Q = ds.solutions_of(t)

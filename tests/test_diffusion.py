@@ -183,7 +183,7 @@ def test_relabelled_run_resumes_the_state_it_was_trained_as(models, tmp_path):
 
 def test_per_robot_runs_of_a_preset():
     """The cpu preset's Franka run sets its own network and cuts the schedule; the UR5's is the preset's own."""
-    from ikgeo.diffusion.train import run_dir
+    from ikgeo.paths import run_dir
     from ikgeo.presets import content_hash
 
     cpu = ikgeo.get_preset("cpu")
@@ -191,7 +191,7 @@ def test_per_robot_runs_of_a_preset():
     assert (ur5.model, ur5.train, ur5.robot_runs) == (cpu.model, cpu.train, ())
     assert content_hash(ur5) == content_hash(dataclasses.replace(cpu, robot_runs=()))  # omitted while empty
     assert panda.model.width == 384 and panda.train == cpu.train.cut_at(panda.train.steps)
-    assert run_dir("ur5", "cpu").name == "ur5-cpu" and run_dir("panda", "cpu").name == "panda-cpu-w384"
+    assert run_dir("ur5", cpu).name == "ur5-cpu" and run_dir("panda", cpu).name == "panda-cpu-w384"
     assert ikgeo.build_denoiser("panda", "cpu").config.width == 384 and ikgeo.build_denoiser("ur5", "cpu").config.width == 256
 
 
@@ -261,8 +261,7 @@ def test_warm_restart_schedule_keeps_the_first_cycle():
     of schedules without restarts) unchanged, and starts a new warm-up + decay at its step."""
     import dataclasses
 
-    from ikgeo.diffusion.train import TrainConfig
-    from ikgeo.presets import _hash_payload, content_hash
+    from ikgeo.config import TrainConfig, _hash_payload, content_hash
 
     base = TrainConfig(steps=600, lr=1e-3, lr_schedule="cosine", lr_warmup=10, lr_final_frac=0.05)
     ext = dataclasses.replace(base, steps=1000, restarts=((600, 3e-4),))
@@ -283,8 +282,7 @@ def test_low_t_emphasis_is_validated_and_cut_with_its_cycle():
     at or before its start step drops it (so a state saved there continues under the extended preset)."""
     import dataclasses
 
-    from ikgeo.diffusion.train import TrainConfig
-    from ikgeo.presets import _hash_payload
+    from ikgeo.config import TrainConfig, _hash_payload
 
     base = TrainConfig(steps=600, lr=1e-3, lr_schedule="cosine", lr_warmup=10, lr_final_frac=0.05)
     ext = dataclasses.replace(base, steps=1000, restarts=((600, 3e-4),), low_t=(600, 30, 0.5))
@@ -318,11 +316,11 @@ def test_committed_cpu_checkpoint_matches_the_cpu_preset(robot):
     import json
 
     from ikgeo import data as data_mod
-    from ikgeo.diffusion.train import run_dir
+    from ikgeo.paths import run_dir
     from ikgeo.presets import content_hash
 
     preset = ikgeo.get_preset("cpu").for_robot(robot)  # the Franka's run has its own network and schedule cut
-    folder = run_dir(robot, "cpu")
+    folder = run_dir(robot, ikgeo.get_preset("cpu"))
     meta = json.loads((folder / "meta.json").read_text())
     assert meta["preset_hash"] == content_hash(preset), "models/README.md, 'Continuing a run', says how to extend"
     assert meta["steps"] == preset.train.steps

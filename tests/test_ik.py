@@ -4,9 +4,9 @@ import frankik
 import numpy as np
 import pytest
 import ur_analytic_ik
+from conftest import sigma_min, wrap_diff
 
 import ikgeo
-from conftest import sigma_min, wrap_diff
 
 N_POSES = 1000
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 import torch
+from conftest import smoke_environment
 
 import ikgeo
-from conftest import smoke_environment
 from ikgeo.analysis import interpolation as itp
 
 

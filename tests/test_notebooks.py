@@ -4,10 +4,9 @@ import json
 
 import nbformat
 import pytest
-
-from ikgeo import book
 from conftest import smoke_environment
 
+from ikgeo import book
 
 # small papermill parameters per section, so each smoke page runs in seconds
 SMOKE_PARAMETERS = {"dataset": {"rank_samples": 3, "flange_samples": 500},

@@ -77,7 +77,7 @@ def test_unknown_robot(bad):
 
 
 def test_bad_configurations(robot):
-    with pytest.raises(ValueError, match=r"shape \(B, %d\)" % robot.n):
+    with pytest.raises(ValueError, match=rf"shape \(B, {robot.n}\)"):
         robot.fk(np.zeros(robot.n + 1))
     with pytest.raises(ValueError, match="NaN or inf"):
         robot.fk(np.full(robot.n, np.nan))

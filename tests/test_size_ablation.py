@@ -3,8 +3,8 @@
 import json
 
 import pytest
-
 from conftest import smoke_environment
+
 from ikgeo.analysis import size_ablation as sa
 from ikgeo.presets import ABLATIONS
 

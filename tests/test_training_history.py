@@ -27,7 +27,8 @@ def _git(root, *args):
 def run_with_history(tmp_path_factory):
     """A smoke run of the UR5 trained in two legs (20 then 40 steps), each leg's checkpoint committed to a git
     repository; between them a commit of another run's meta.json (other data key), which must be skipped."""
-    from ikgeo.diffusion.train import model_dir, train
+    from ikgeo.diffusion.train import train
+    from ikgeo.paths import model_dir
 
     root = tmp_path_factory.mktemp("hist")
     mp = pytest.MonkeyPatch()
@@ -237,7 +238,7 @@ def test_each_study_key_covers_only_its_own_sources():
 def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):
     import shutil
 
-    from ikgeo.diffusion.train import model_dir
+    from ikgeo.paths import model_dir
 
     src = model_dir("ur5", "smoke")
     monkeypatch.setenv("IKGEO_MODELS", str(tmp_path / "models"))

@@ -95,13 +95,13 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
 
     from ikgeo import load_model
     from ikgeo.analysis.width_probe import base_dir, is_robot_run
-    from ikgeo.diffusion.train import run_dir
+    from ikgeo.paths import run_dir
     from ikgeo.presets import PRESETS, SMOKE_TRAIN, RobotRun
 
     smoke = PRESETS["smoke"]
     monkeypatch.setitem(PRESETS, "smoke", dataclasses.replace(
         smoke, robot_runs=(("ur5", RobotRun(WIDTH_PROBES["smoke"].model, SMOKE_TRAIN.steps)),)))
-    assert run_dir("ur5", "smoke") == run and base_dir("ur5", "smoke") == tmp_path / "models" / "ur5-smoke"
+    assert run_dir("ur5", get_preset("smoke")) == run and base_dir("ur5", "smoke") == tmp_path / "models" / "ur5-smoke"
     assert is_robot_run("ur5", "smoke") and not is_robot_run("panda", "smoke")
     assert load_model("ur5", "smoke").denoiser.config.width == 48
     with pytest.raises(ValueError, match="is that robot's run"):

@@ -28,6 +28,11 @@ from __future__ import annotations
 import numpy as np
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES, pose_errors
+from ikgeo.data import queries_per_round
+from ikgeo.diffusion.model import Denoiser
+from ikgeo.presets import get_preset
+from ikgeo.reference import paper_reference
+from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
 
 __all__ = ["summarize", "training_settings", "worst_errors"]
 
@@ -60,11 +65,6 @@ def _rank_id(robot, ds, family: str, count: int, rng: np.random.Generator) -> in
 
 def summarize(robot, preset, datasets: dict, seed: int, rank_samples: int = 20) -> dict:
     """The ``dataset.json`` report of ``datasets`` ({split: Dataset}) built for ``robot`` at ``preset``."""
-    from ikgeo.data import queries_per_round
-    from ikgeo.presets import get_preset
-    from ikgeo.reference import paper_reference
-    from ikgeo.robots import PAPER_ROBOTS, load_robot
-
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
     if isinstance(rank_samples, bool) or not isinstance(rank_samples, int) or rank_samples < 1:
@@ -103,10 +103,6 @@ def training_settings(preset, robot: str | None = None) -> list[tuple[str, str, 
     ``robot``: the settings of that robot's run (:meth:`ikgeo.presets.Preset.for_robot`, which may set another
     network and a shorter schedule) and its parameter count; default: the preset's own, counted on the UR5's
     input (the Franka's adds 0.2 %)."""
-    from ikgeo.diffusion.model import Denoiser
-    from ikgeo.presets import get_preset
-    from ikgeo.reference import paper_reference
-    from ikgeo.robots import ROBOTS, load_robot
 
     preset = get_preset(preset)
     arm = load_robot(robot if robot is not None else "ur5")

@@ -35,9 +35,15 @@ import numpy as np
 import torch
 from scipy.stats import bootstrap
 
+from ikgeo import data
 from ikgeo.analysis.intrinsic_dim import score_svd
 from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.constraints import FAMILY_NAMES, Constraint
+from ikgeo.diffusion import model_for
+from ikgeo.diffusion.evaluate import sample_targets
+from ikgeo.paths import write_results
+from ikgeo.presets import get_preset
+from ikgeo.robots import load_robot
 
 __all__ = ["select_samples", "run_id_study", "valid_samples", "draw_streams", "SPREAD_DRAWS", "T_SWEEP", "K_SWEEP",
            "VALID_POS_MM", "VALID_ORN_DEG", "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
@@ -194,11 +200,6 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
     """
     from tqdm.auto import tqdm
 
-    from ikgeo import data
-    from ikgeo.diffusion import model_for
-    from ikgeo.diffusion.evaluate import sample_targets
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
@@ -263,7 +264,6 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", seed, fam)
         result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", seed, fam)
     if write:
-        from ikgeo.paths import write_results
 
         write_results(preset.name, robot.name, "intrinsic_dim", result)
     return result

@@ -24,8 +24,13 @@ from __future__ import annotations
 import numpy as np
 from scipy.stats import bootstrap
 
+from ikgeo import data
 from ikgeo.analysis.interpolation import PERCENTILES, diagnostics, select_pairs
 from ikgeo.constraints import FAMILY_NAMES, get_family
+from ikgeo.diffusion import model_for
+from ikgeo.paths import write_results
+from ikgeo.presets import get_preset
+from ikgeo.robots import load_robot
 
 __all__ = ["run_interpolation_study", "T_BAR_GRID"]
 
@@ -61,11 +66,6 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
     """
     from tqdm.auto import tqdm
 
-    from ikgeo import data
-    from ikgeo.diffusion import model_for
-    from ikgeo.paths import write_results
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
@@ -94,7 +94,7 @@ def run_interpolation_study(robot, preset="cpu", t_bar="auto", n_alpha: int = 21
         constraints = [ev.constraint(t) for t in tids]
         pairs = np.stack([chosen[t][0] for t in tids])  # (G,P,2,n)
         conds = ev.target_condition[tids]  # (G,15)
-        run = lambda tb, g=slice(None), **kw: diagnostics(tm, robot, constraints[g], pairs[g], conds[g], tb,  # noqa: E731
+        run = lambda tb, g=slice(None), **kw: diagnostics(tm, robot, constraints[g], pairs[g], conds[g], tb,  # noqa: E731, B023
                                                           refine=refine, **kw)
         # t̄ sweep (no derivatives, coarser α grid, the first sweep_targets targets in one batch per t̄)
         sub = slice(None, sweep_targets)

@@ -35,12 +35,19 @@ alpha_bar_last).
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 import numpy as np
 import torch
 from scipy.stats import bootstrap
 
+from ikgeo import data
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
+from ikgeo.diffusion import model_for
+from ikgeo.diffusion.evaluate import sample_targets, start_noise, target_errors, target_row_errors
+from ikgeo.paths import run_dir, write_results
+from ikgeo.presets import get_preset
+from ikgeo.robots import load_robot
 
 __all__ = ["START_KINDS", "exact_start_latents", "learning_curve", "median_ci", "run_model_study"]
 
@@ -67,11 +74,7 @@ def learning_curve(robot: str, preset, path=None) -> dict:
     """Held-out errors logged during training (``path``, default the ``eval.csv`` of the preset's checkpoint):
     ``steps`` and per family ``pos_mm`` / ``orn_deg`` lists (None where a value is free or missing); empty lists
     when nothing was logged."""
-    from pathlib import Path
-
-    from ikgeo.diffusion.train import run_dir
-
-    path = Path(path) if path is not None else run_dir(robot, preset) / "eval.csv"
+    path = Path(path) if path is not None else run_dir(robot, get_preset(preset)) / "eval.csv"
     out = {"steps": [], "families": {f: {"pos_mm": [], "orn_deg": []} for f in FAMILY_NAMES}}
     if not path.exists():
         return out
@@ -98,7 +101,6 @@ def exact_start_latents(solution_sets: list[np.ndarray], normalizer, alpha_bar_l
 def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) -> dict:
     """Per family: ``pos_mm`` / ``orn_deg`` :func:`median_ci` of samples q (T,S,n) at dataset targets (T,), and
     ``rows``: the median error along each residual row by its label (mm / deg, ``Constraint.row_errors``)."""
-    from ikgeo.diffusion.evaluate import target_errors, target_row_errors
 
     S = q.shape[1]
     out = {}
@@ -120,12 +122,6 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     """
     from tqdm.auto import tqdm
 
-    from ikgeo import data
-    from ikgeo.diffusion import model_for
-    from ikgeo.diffusion.evaluate import sample_targets, start_noise
-    from ikgeo.paths import write_results
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     for name, v in (("samples_per_target", samples_per_target), ("train_targets", train_targets),
                     ("renoise_passes", renoise_passes), ("seed", seed)):

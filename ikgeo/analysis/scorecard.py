@@ -23,7 +23,12 @@ within 2× of the paper, and the size-ablation findings of :func:`ikgeo.analysis
 from __future__ import annotations
 
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
+from ikgeo.analysis.size_ablation import findings
 from ikgeo.constraints import FAMILIES
+from ikgeo.paths import read_results, results_dir, write_json
+from ikgeo.presets import get_preset
+from ikgeo.reference import paper_values
+from ikgeo.robots import PAPER_ROBOTS, load_robot
 
 __all__ = ["CLOSE", "FACTOR", "PAGES", "error_ratios", "scorecard", "t_bar_margins"]
 
@@ -92,7 +97,6 @@ def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
     ``{robot, section, family, metric ("pos_mm" / "orn_deg"), ours, paper, ratio}``. ``section``: "samples"
     (``samples.json`` against the paper's jointly-trained model) or "interpolation" (the linear paths of
     ``interpolation.json`` against Table tab:interp-full)."""
-    from ikgeo.reference import paper_values
 
     if section not in ("samples", "interpolation"):
         raise ValueError(f"section must be 'samples' or 'interpolation', got {section!r}")
@@ -164,8 +168,6 @@ def sample_verdicts(res: dict, robot: str) -> list[dict]:
 
 def ablation_verdicts(res: dict, robot: str) -> list[dict]:
     """The training-set-size findings of :func:`ikgeo.analysis.size_ablation.findings`."""
-    from ikgeo.analysis.size_ablation import findings
-
     return [_verdict("size_ablation", robot, f["claim"], None, None, [] if f["holds"] else [f["evidence"]],
                      holds=bool(f["holds"]),
                      caveat=("undertrained per-family models: " + ", ".join(_label(g) for g in f["undertrained"])
@@ -186,9 +188,6 @@ def scorecard(preset: str = "cpu", robots=None, write: bool = False) -> list[dic
     """Every verdict for ``robots`` (a list of names; default: the paper's two) at ``preset``; a missing results
     file gives one verdict with ``holds`` None for its section. ``write``: also save them, with the preset and
     robots, to ``results/<preset>/summary.json``."""
-    from ikgeo.paths import read_results, results_dir, write_json
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import PAPER_ROBOTS, load_robot
 
     get_preset(preset)
     if isinstance(robots, str) or (robots is not None and not len(robots)):

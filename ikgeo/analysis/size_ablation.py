@@ -28,9 +28,15 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ikgeo import data
 from ikgeo._checks import check_choice
 from ikgeo.constraints import FAMILY_NAMES, get_family
-from ikgeo.paths import write_json
+from ikgeo.diffusion import load_model
+from ikgeo.diffusion.evaluate import sample_targets, target_errors
+from ikgeo.diffusion.train import train
+from ikgeo.paths import cache_dir, results_dir, write_json, write_results
+from ikgeo.presets import ABLATIONS, content_hash, get_preset
+from ikgeo.robots import ROBOTS, load_robot
 
 __all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "cell_dir", "findings", "EXECUTORS"]
 
@@ -39,7 +45,6 @@ EXECUTORS = ("local", "slurm")
 
 class Cell(NamedTuple):
     """One per-family model of the sweep."""
-
     robot: str
     family: str
     size: int
@@ -47,7 +52,6 @@ class Cell(NamedTuple):
 
 
 def _settings(preset_name: str):
-    from ikgeo.presets import ABLATIONS, content_hash, get_preset
 
     preset = get_preset(preset_name)
     return preset, ABLATIONS[preset.name], content_hash(ABLATIONS[preset.name])
@@ -55,16 +59,12 @@ def _settings(preset_name: str):
 
 def cell_dir(cell: Cell) -> Path:
     """Where a cell's checkpoint and result live (under ``$IKGEO_CACHE``, default ``.cache/ikgeo``)."""
-    from ikgeo.data import cache_dir
-
     _, _, key = _settings(cell.preset)
     return cache_dir() / "ablation" / cell.preset / cell.robot / f"{cell.family}-N{cell.size}-{key}"
 
 
 def cells(robots, preset: str = "cpu", families=FAMILY_NAMES, sizes=None) -> list[Cell]:
     """Every cell of the sweep, largest N first (the slowest cells start early)."""
-    from ikgeo.robots import ROBOTS
-
     _, abl, _ = _settings(preset)
     sizes = tuple(sizes or abl.sizes)
     for s in sizes:
@@ -92,11 +92,6 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
 
     import torch
 
-    from ikgeo import data
-    from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import sample_targets, target_errors
-    from ikgeo.diffusion.train import train
-    from ikgeo.robots import load_robot
 
     cell = Cell(*cell)
     out = cell_dir(cell)
@@ -178,9 +173,6 @@ def run_sweep(todo: list[Cell], executor: str = "local", jobs: int = 2, progress
 
 def collect(robot: str, preset: str = "cpu", write: bool = True) -> dict:
     """Gather the finished cells of ``robot`` into the section's results (see the module docstring)."""
-    from ikgeo.paths import results_dir, write_results
-    from ikgeo.robots import load_robot
-
     rob = load_robot(robot)
     _, abl, key = _settings(preset)
     samples_file = results_dir(preset, rob.name) / "samples.json"

@@ -57,6 +57,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ikgeo.analysis.id_study import run_id_study
+from ikgeo.analysis.interp_study import run_interpolation_study
 from ikgeo.analysis.scorecard import (
     FACTOR,
     error_ratios,
@@ -65,6 +67,12 @@ from ikgeo.analysis.scorecard import (
     sample_verdicts,
 )
 from ikgeo.constraints import FAMILY_NAMES
+from ikgeo.data import DATA_VERSION
+from ikgeo.diffusion import load_model
+from ikgeo.diffusion.evaluate import samples_report
+from ikgeo.paths import cache_dir, read_results, results_dir, run_dir, write_json, write_results
+from ikgeo.presets import get_preset
+from ikgeo.robots import load_robot
 
 __all__ = ["HORIZON", "Checkpoint", "code_fingerprint", "committed_checkpoints", "exact_targets", "extrapolate",
            "run_history_study", "stored_results_file"]
@@ -90,14 +98,10 @@ def _git(repo: Path, *args: str, binary: bool = False):
 
 
 def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) -> list[Checkpoint]:
-    """Every checkpoint of ``robot``'s current run at ``preset`` (in :func:`ikgeo.diffusion.train.run_dir`), or of
+    """Every checkpoint of ``robot``'s current run at ``preset`` (in :func:`ikgeo.paths.run_dir`), or of
     the run in ``folder`` (e.g. a width probe's), in that folder's git history, plus the working tree's, one per step (ascending). Raises
     FileNotFoundError without a current checkpoint; outside a git repository (a copy without history) warns and
     returns the current checkpoint alone."""
-    from ikgeo.data import cache_dir
-    from ikgeo.diffusion.train import run_dir
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     robot = load_robot(robot).name if isinstance(robot, str) else robot.name
     preset = get_preset(preset)
@@ -171,10 +175,6 @@ def _defaults(fn) -> dict:
 def _reuse(preset, robot: str, step: int, seed: int):
     """The three results files of the sections, when all three were computed at checkpoint ``step`` with the
     studies' default parameters and ``seed`` (else None: a page rerun with, say, t = 25 is not this study's)."""
-    from ikgeo.analysis.id_study import run_id_study
-    from ikgeo.analysis.interp_study import run_interpolation_study
-    from ikgeo.diffusion.evaluate import samples_report
-    from ikgeo.paths import read_results
 
     out = {name: read_results(preset.name, robot, name) for name in ("samples", "intrinsic_dim", "interpolation")}
     if any(res is None for res in out.values()):
@@ -230,7 +230,6 @@ def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
     (:func:`code_fingerprint`)."""
     import importlib
 
-    from ikgeo.data import DATA_VERSION
 
     keys = {}
     for study, modules in STUDY_MODULES.items():
@@ -255,8 +254,6 @@ def stored_results_file(robot: str, preset: str, ck: Checkpoint, seed: int = 0,
     fresh clone does not measure the earlier checkpoints again (≈ 30 min each at ``cpu``, 51 min for the width
     probe's); any other study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<hash>.json``
     (the hash of the checkpoint's sha256, the seed and the parameters)."""
-    from ikgeo.data import cache_dir
-    from ikgeo.paths import results_dir
 
     if seed == 0 and not study_parameters:
         return results_dir(preset, robot) / "history" / f"{ck.step:07d}-{ck.sha256[:12]}.json"
@@ -275,7 +272,6 @@ def _read_stored(path: Path, keys: dict[str, str]) -> dict:
 
 
 def _write_stored(path: Path, keys: dict[str, str], ck: Checkpoint, res: dict) -> None:
-    from ikgeo.paths import write_json
 
     write_json(path, {"study_keys": keys, "step": ck.step, "sha256": ck.sha256, **{k: res[k] for k in STUDIES}})
 
@@ -291,12 +287,6 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
     defaults and ``seed`` (``python -m ikgeo samples`` and the pages' default parameters)."""
     from tqdm.auto import tqdm
 
-    from ikgeo.analysis.id_study import run_id_study
-    from ikgeo.analysis.interp_study import run_interpolation_study
-    from ikgeo.diffusion import load_model
-    from ikgeo.diffusion.evaluate import samples_report
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
@@ -379,7 +369,6 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
                 out["extrapolation"].append({**entry, **extrapolate(steps, [np.nan if r is None else r
                                                                             for r in ratios])})
     if write:
-        from ikgeo.paths import write_results
 
         write_results(preset.name, robot.name, "training_history", out)
     return out

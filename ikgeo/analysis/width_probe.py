@@ -38,11 +38,16 @@ from pathlib import Path
 
 import numpy as np
 
+from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
+from ikgeo.diffusion.train import train
+from ikgeo.paths import model_dir, read_results, run_dir, write_results
+from ikgeo.presets import WIDTH_PROBES, get_preset
+from ikgeo.robots import load_robot
+
 __all__ = ["at_work", "base_dir", "is_robot_run", "probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
 
 
 def _probe(preset):
-    from ikgeo.presets import WIDTH_PROBES
 
     if preset.name not in WIDTH_PROBES:
         raise ValueError(f"preset must be one with a width probe: {sorted(WIDTH_PROBES)}, got {preset.name!r}")
@@ -60,9 +65,6 @@ def at_work(work: float, base_compute, values, log_values: bool = True) -> float
 
 def probe_dir(robot: str, preset="cpu") -> Path:
     """``models/<robot>-<preset>-w<width>/`` (or under ``$IKGEO_MODELS``): the probe's run directory."""
-    from ikgeo.diffusion.train import model_dir
-    from ikgeo.presets import get_preset
-
     preset = get_preset(preset)
     return model_dir(robot, f"{preset.name}-w{_probe(preset).model.width}")
 
@@ -70,17 +72,12 @@ def probe_dir(robot: str, preset="cpu") -> Path:
 def base_dir(robot: str, preset="cpu") -> Path:
     """``models/<robot>-<preset>/`` (or under ``$IKGEO_MODELS``): the run of the preset's own network, the probe's
     base (for most robots the robot's run; not for one whose :class:`ikgeo.presets.RobotRun` is the probe)."""
-    from ikgeo.diffusion.train import model_dir
-    from ikgeo.presets import get_preset
 
     return model_dir(robot, get_preset(preset).name)
 
 
 def is_robot_run(robot: str, preset="cpu") -> bool:
     """Whether the probe of ``robot`` at ``preset`` is that robot's run (its folder is the run's folder)."""
-    from ikgeo.diffusion.train import run_dir
-    from ikgeo.presets import get_preset
-
     preset = get_preset(preset)
     return probe_dir(robot, preset) == run_dir(robot, preset)
 
@@ -88,7 +85,6 @@ def is_robot_run(robot: str, preset="cpu") -> bool:
 def probe_train_config(preset="cpu"):
     """The preset's :class:`~ikgeo.diffusion.train.TrainConfig` cut at the probe's ``steps``: identical learning
     rate at every step before that (the cut must fall at a cycle end, else ValueError)."""
-    from ikgeo.presets import get_preset
 
     preset = get_preset(preset)
     return preset.train.cut_at(_probe(preset).steps)
@@ -98,8 +94,6 @@ def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto
                 progress: bool = True) -> Path:
     """Train (or continue) the probe of ``robot`` at ``preset``; returns its run directory. ``steps``: overrides
     the probe's total step count, as in :func:`ikgeo.diffusion.train.train` (default: the probe's ``steps``)."""
-    from ikgeo.diffusion.train import train
-    from ikgeo.presets import get_preset
 
     preset = get_preset(preset)
     probe = _probe(preset)
@@ -114,8 +108,6 @@ def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto
 
 def _checkpoints(robot: str, preset):
     """The probe's checkpoints: its current one (which must be finished) and the cycle ends committed before it."""
-    from ikgeo.analysis.training_history import committed_checkpoints
-
     run = probe_dir(robot, preset)
     meta_path = run / "meta.json"
     if not meta_path.exists():
@@ -136,10 +128,6 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     (``results/<preset>/<robot>/training_history.json``, which must exist), and set it beside the base run
     (:func:`base_dir`); see the module docstring for the keys. Where the probe is the robot's run, that history
     is the probe's and the base's checkpoints are measured instead (from their kept results, when kept)."""
-    from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
-    from ikgeo.paths import read_results, write_results
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)

@@ -12,6 +12,9 @@ from ikgeo.diffusion.ddim import decode_from, invert, sample
 from ikgeo.diffusion.encoding import Normalizer, phi
 from ikgeo.diffusion.model import Denoiser, ModelConfig, build_denoiser
 from ikgeo.diffusion.schedule import Schedule
+from ikgeo.paths import run_dir
+from ikgeo.presets import get_preset
+from ikgeo.robots import load_robot
 
 __all__ = ["TrainedModel", "load_model", "model_for", "build_denoiser", "Denoiser", "ModelConfig", "Normalizer", "Schedule",
            "phi", "sample", "invert", "decode_from"]
@@ -20,7 +23,6 @@ __all__ = ["TrainedModel", "load_model", "model_for", "build_denoiser", "Denoise
 @dataclass
 class TrainedModel:
     """A trained denoiser (EMA weights, eval mode) with its normaliser and schedule."""
-
     robot: str
     preset: str
     denoiser: Denoiser
@@ -39,10 +41,7 @@ class TrainedModel:
 
 def load_model(robot: str, preset="cpu", device: str = "cpu", path: Path | None = None) -> TrainedModel:
     """Load the EMA checkpoint of ``robot`` at ``preset`` (``ema.pt`` in its run's folder,
-    :func:`ikgeo.diffusion.train.run_dir`: ``models/<robot>-<preset>/`` or ``…-w<width>/``)."""
-    from ikgeo.diffusion.train import run_dir
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
+    :func:`ikgeo.paths.run_dir`: ``models/<robot>-<preset>/`` or ``…-w<width>/``)."""
 
     robot = load_robot(robot).name if isinstance(robot, str) else robot.name
     preset = get_preset(preset)
@@ -63,7 +62,6 @@ def model_for(robot, preset="cpu", model: TrainedModel | None = None) -> Trained
     ``preset`` (:func:`load_model`). This is how the analyses take a model other than the preset's: any
     ε-predicting network ``denoiser(x (B,2n), t (B,) int, c (B,15)) -> ε̂ (B,2n)`` with an attribute ``dim`` = 2n,
     wrapped in a :class:`TrainedModel` with its normaliser and VP schedule."""
-    from ikgeo.robots import load_robot
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     if model is None:

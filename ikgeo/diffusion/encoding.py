@@ -24,7 +24,7 @@ class Normalizer:
     std: np.ndarray
 
     @classmethod
-    def fit(cls, q: np.ndarray) -> "Normalizer":
+    def fit(cls, q: np.ndarray) -> Normalizer:
         """Statistics of φ over training configurations q (N,n)."""
         f = phi(q)
         return cls(mean=f.mean(axis=0), std=np.maximum(f.std(axis=0), 1e-8))
@@ -48,5 +48,5 @@ class Normalizer:
         return {"mean": self.mean.tolist(), "std": self.std.tolist()}
 
     @classmethod
-    def from_state(cls, state: dict) -> "Normalizer":
+    def from_state(cls, state: dict) -> Normalizer:
         return cls(mean=np.asarray(state["mean"], dtype=np.float64), std=np.asarray(state["std"], dtype=np.float64))

@@ -5,8 +5,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
+from ikgeo import data
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.diffusion.ddim import decode_from
+from ikgeo.reference import paper_values
 
 __all__ = ["sample_errors", "sample_targets", "samples_report", "start_noise", "target_errors", "target_row_errors"]
 
@@ -56,8 +58,6 @@ def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_tar
     median |h_r| of each residual row by its label (mm / deg, :func:`target_row_errors`),
     which says along which constraint the samples err.
     """
-    from ikgeo import data
-
     ev = data.build(robot, preset, "eval", progress=progress)
     denoiser.eval()
     q = sample_targets(denoiser, normalizer, schedule, ev.target_condition, samples_per_target, seed, device)
@@ -78,7 +78,6 @@ def samples_report(tm, robot, preset, samples_per_target: int = 10, seed: int = 
     checkpoint_step, samples_per_target and per family ``pos_mm``, ``orn_deg`` (medians, mm / deg, None where
     the family leaves it free), ``samples``, ``rows`` (:func:`sample_errors`) and the paper's jointly-trained
     values ``paper_pos_mm``, ``paper_orn_deg`` (Table tab:size-sweep-compare)."""
-    from ikgeo.reference import paper_values
 
     res = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, robot, preset, samples_per_target=samples_per_target,
                         progress=progress, seed=seed)

@@ -18,25 +18,18 @@ kernel accumulates in another order).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import torch
 from torch import nn
 
+from ikgeo.config import ModelConfig
+from ikgeo.presets import get_preset
+from ikgeo.robots import load_robot
+
 __all__ = ["ModelConfig", "Denoiser", "build_denoiser", "shared_rows", "MIN_SHARED_ROWS"]
 
 MIN_SHARED_ROWS = 16  # distinct (t, c) rows are padded to this many (see the module docstring)
-
-
-@dataclass(frozen=True)
-class ModelConfig:
-    """Sizes of the denoiser: hidden ``width``, residual ``depth``, MLP ``expansion``, embedding ``emb``."""
-
-    width: int = 512
-    depth: int = 10
-    expansion: int = 4
-    emb: int = 384
 
 
 def sinusoidal_embedding(t: torch.Tensor, dim: int, max_period: float = 10_000.0) -> torch.Tensor:
@@ -49,7 +42,6 @@ def sinusoidal_embedding(t: torch.Tensor, dim: int, max_period: float = 10_000.0
 
 class FiLMBlock(nn.Module):
     """x + MLP(FiLM(LayerNorm(x); mod)), FiLM(h) = h · (1 + scale) + shift."""
-
     def __init__(self, width: int, expansion: int, emb: int):
         super().__init__()
         self.norm = nn.LayerNorm(width, elementwise_affine=False)
@@ -71,7 +63,6 @@ class FiLMBlock(nn.Module):
 
 class Denoiser(nn.Module):
     """ε̂_θ(x_t (B,d), t (B,) int, c (B,15)) → (B,d)."""
-
     def __init__(self, dim: int, cond_dim: int = 15, config: ModelConfig = ModelConfig()):
         super().__init__()
         w, e = config.width, config.emb
@@ -128,8 +119,5 @@ def shared_rows(t: torch.Tensor, c: torch.Tensor):
 def build_denoiser(robot, preset="cpu") -> Denoiser:
     """The denoiser for ``robot`` (input 2n: φ(q) = (sin q, cos q)) at the sizes of ``robot``'s run at ``preset``
     (:meth:`ikgeo.presets.Preset.for_robot`)."""
-    from ikgeo.presets import get_preset
-    from ikgeo.robots import load_robot
-
     robot = load_robot(robot) if isinstance(robot, str) else robot
     return Denoiser(2 * robot.n, 15, get_preset(preset).for_robot(robot.name).model)

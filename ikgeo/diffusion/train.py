@@ -13,106 +13,32 @@ from __future__ import annotations
 import contextlib
 import copy
 import csv
+import hashlib
 import json
-import math
 import os
 import platform
 import sys
 import time
 import warnings
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from ikgeo import data as data_mod
+from ikgeo.config import ModelConfig, TrainConfig
 from ikgeo.constraints import FAMILY_NAMES
 from ikgeo.diffusion.encoding import Normalizer
-from ikgeo.diffusion.model import Denoiser, ModelConfig
+from ikgeo.diffusion.evaluate import sample_errors
+from ikgeo.diffusion.model import Denoiser
 from ikgeo.diffusion.schedule import Schedule
-from ikgeo.paths import write_json
+from ikgeo.paths import atomic_write, run_dir, write_json
+from ikgeo.presets import content_hash, get_preset
+from ikgeo.robots import load_robot
 
-__all__ = ["TrainConfig", "train", "model_dir", "run_dir", "resolve_device", "StratifiedSampler"]
-
-_REPO = Path(__file__).resolve().parents[2]
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """Optimisation settings (paper values by default)."""
-
-    steps: int = 500_000
-    batch: int = 512
-    lr: float = 2e-4
-    lr_schedule: str = "constant"  # or "cosine": linear warm-up then cosine decay to lr_final_frac · lr
-    lr_warmup: int = 0
-    lr_final_frac: float = 1.0
-    weight_decay: float = 1e-5
-    grad_clip: float = 1.0
-    cond_dropout: float = 0.10
-    ema_decay: float = 0.9995
-    ema_warmup: int = 1_000
-    checkpoint_every: int = 5_000
-    log_every: int = 100
-    eval_every: int = 0  # steps between sample-error evaluations on held-out targets (0 = never)
-    # warm restarts of the cosine schedule: ((start step, peak lr), ...) in increasing step order;
-    # each cycle runs to the next start (or ``steps``) with its own warm-up and decay to
-    # lr_final_frac · its peak. Empty: one cycle over all ``steps``.
-    restarts: tuple[tuple[int, float], ...] = field(default=(), metadata={"omit_if_default": True})
-    # low-noise emphasis from a step on: (start step, t_max, share) draws each sample's noise level from
-    # U{0, …, t_max − 1} with probability ``share`` and from U{0, …, T − 1} otherwise. None: uniform
-    # throughout, as in the paper.
-    low_t: tuple[int, int, float] | None = field(default=None, metadata={"omit_if_default": True})
-
-    def __post_init__(self):
-        starts = [s for s, _ in self.restarts]
-        if self.restarts and (self.lr_schedule != "cosine" or starts != sorted(set(starts))
-                              or not 0 < starts[0] <= starts[-1] < self.steps):
-            raise ValueError(f"restarts must be increasing start steps in 1…{self.steps - 1} of a cosine schedule, "
-                             f"got {self.restarts!r}")
-        if self.low_t is not None:
-            start, t_max, share = self.low_t
-            if not (0 <= start < self.steps and t_max >= 1 and 0 < share <= 1):
-                raise ValueError(f"low_t must be (start step in 0…{self.steps - 1}, t_max ≥ 1, share in (0, 1]), "
-                                 f"got {self.low_t!r}")
-
-    def lr_at(self, step: int) -> float:
-        """Learning rate at optimisation step ``step`` (0-based)."""
-        if self.lr_schedule == "constant":
-            return self.lr
-        cycles = [(0, self.lr), *self.restarts]
-        i = max(j for j, (s, _) in enumerate(cycles) if step >= s)
-        start, peak = cycles[i]
-        end = cycles[i + 1][0] if i + 1 < len(cycles) else self.steps
-        step, length = step - start, end - start
-        if step < self.lr_warmup:
-            return peak * (step + 1) / self.lr_warmup
-        frac = (step - self.lr_warmup) / max(1, length - self.lr_warmup)
-        return peak * (self.lr_final_frac + (1 - self.lr_final_frac) * 0.5 * (1 + math.cos(math.pi * min(frac, 1.0))))
-
-    def cut_at(self, end: int) -> TrainConfig:
-        """This schedule stopped at the cycle end ``end`` (``steps = end``, the restarts from ``end`` on dropped):
-        the same learning rate at every step before ``end``. ``end`` must be a cycle end, else ValueError."""
-        ends = [s for s, _ in self.restarts] + [self.steps]
-        if end not in ends:
-            raise ValueError(f"end must be a cycle end of the schedule {ends}, got {end}")
-        low_t = self.low_t if self.low_t is not None and self.low_t[0] < end else None
-        return replace(self, steps=end, restarts=tuple(r for r in self.restarts if r[0] < end), low_t=low_t)
-
-
-def model_dir(robot: str, preset_name: str) -> Path:
-    """Where a run's files live: ``$IKGEO_MODELS`` or ``models/`` in the repo, then ``<robot>-<preset>``."""
-    return Path(os.environ.get("IKGEO_MODELS", _REPO / "models")) / f"{robot}-{preset_name}"
-
-
-def run_dir(robot: str, preset="cpu") -> Path:
-    """The folder of ``robot``'s run at ``preset`` (:meth:`ikgeo.presets.Preset.run_folder`, under
-    ``$IKGEO_MODELS`` or ``models/``): ``models/<robot>-<preset>/``, or ``…-w<width>/`` for a robot whose run
-    sets another network."""
-    from ikgeo.presets import get_preset
-
-    return Path(os.environ.get("IKGEO_MODELS", _REPO / "models")) / get_preset(preset).run_folder(robot)
+__all__ = ["StratifiedSampler", "TrainConfig", "resolve_device", "train"]
 
 
 def resolve_device(device: str) -> torch.device:
@@ -145,18 +71,10 @@ class StratifiedSampler:
 
 
 def _atomic_torch_save(obj, path: Path) -> None:
-    tmp = path.with_name("." + path.name + ".tmp")
-    try:
-        torch.save(obj, tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    atomic_write(path, lambda tmp: torch.save(obj, tmp))
 
 
 def _sha256(path: Path) -> str:
-    import hashlib
-
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for chunk in iter(lambda: f.read(1 << 20), b""):
@@ -180,8 +98,6 @@ def _shorter_schedule(preset, saved: dict, identity: dict, step: int) -> TrainCo
     preset reaches at ``step``, so continuing it keeps resume's guarantee. Returns that shorter
     config when its preset hash is the saved one and the rest of the identity agrees, else None.
     """
-    from ikgeo.presets import content_hash
-
     if {k: v for k, v in saved.items() if k != "preset_hash"} != {k: v for k, v in identity.items()
                                                                   if k != "preset_hash"}:
         return None
@@ -210,10 +126,6 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     ``model_config`` / ``train_config``; ``identity_extra`` names the run so ``resume``
     refuses a checkpoint of another one.
     """
-    from ikgeo import data as data_mod
-    from ikgeo.presets import content_hash, get_preset
-    from ikgeo.robots import load_robot
-
     robot = load_robot(robot) if isinstance(robot, str) else robot
     base = get_preset(preset)
     preset = base.for_robot(robot.name)
@@ -357,20 +269,21 @@ def _truncate_csv(path: Path, step: int) -> None:
     """Drop rows logged after ``step`` (a resumed run rewrites them)."""
     if not path.exists():
         return
-    rows = list(csv.reader(open(path, newline="")))
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
     if not rows:
         return
     kept = [rows[0]] + [r for r in rows[1:] if r and int(r[0]) <= step]
-    tmp = path.with_name("." + path.name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        csv.writer(f).writerows(kept)
-    os.replace(tmp, path)
+    atomic_write(path, lambda tmp: _write_csv(tmp, kept))
+
+
+def _write_csv(path: Path, rows: list) -> None:
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows(rows)
 
 
 def _evaluate_into(path: Path, ema, normalizer, schedule, robot, preset, step: int, dev) -> None:
     """Append per-family median sample errors of the EMA model at ``step`` to ``path``."""
-    from ikgeo.diffusion.evaluate import sample_errors
-
     res = sample_errors(ema, normalizer, schedule, robot, preset, samples_per_target=preset.eval_samples_per_target,
                         device=dev, progress=False)
     new = not path.exists()

@@ -17,13 +17,13 @@ import numpy as np
 import torch
 
 torch.set_num_threads(int(sys.argv[1]) if len(sys.argv) > 1 else 1)
-from ikgeo import data
-from ikgeo.analysis.interpolation import diagnostics, select_pairs
-from ikgeo.diffusion import load_model
-from ikgeo.presets import get_preset
-from ikgeo.constraints import FAMILY_NAMES
-from ikgeo.paths import read_results
-from ikgeo.robots import load_robot
+from ikgeo import data  # noqa: E402 (imported after set_num_threads)
+from ikgeo.analysis.interpolation import diagnostics, select_pairs  # noqa: E402
+from ikgeo.constraints import FAMILY_NAMES  # noqa: E402
+from ikgeo.diffusion import load_model  # noqa: E402
+from ikgeo.paths import read_results  # noqa: E402
+from ikgeo.presets import get_preset  # noqa: E402
+from ikgeo.robots import load_robot  # noqa: E402
 
 robot, preset = load_robot("panda"), get_preset("cpu")
 tm = load_model("panda", preset)

@@ -25,7 +25,7 @@ HERE = Path(__file__).resolve().parent
 
 
 def run_dir(robot, variant):
-    from ikgeo.data import cache_dir
+    from ikgeo.paths import cache_dir
     return cache_dir() / "probes" / "low-t" / f"{robot}-{variant}"
 
 
