@@ -1,0 +1,134 @@
+"""Figures of the training-history page: errors and verdicts over the run's checkpoints, and the width probe."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ikgeo.constraints import FAMILIES, FAMILY_NAMES
+from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _ratio_band
+from ikgeo.robots import ROBOTS
+
+__all__ = ['training_history', 'width_probe']
+
+
+def training_history(result: dict, factor: float = 2.0):
+    """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
+    linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
+    shaded; the errors still above it at the last step drawn solid with their fitted line dashed up to the step
+    where it reaches ``factor``), and the share of targets whose Score-SVD† median equals n − k."""
+    robot = result["params"]["robot"]
+    steps = np.array(result["params"]["steps"], dtype=float)
+    cols, markers = _family_styles(robot)
+    missing = {(r["section"], r["family"], r["metric"]): r for r in result["extrapolation"]}
+    goal = [r["steps_to_goal"] for r in missing.values() if r["steps_to_goal"]]
+    x_hi = min(max([steps[-1] * 1.3, *goal]), steps[-1] * 30)
+    fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
+    for ax, section in zip(axes[:2], ("samples", "interpolation")):
+        _ratio_band(ax, factor)
+        top, low = factor * 1.5, 1.0
+        for row in (x for x in result["ratios"] if x["section"] == section):
+            fam, metric = row["family"], row["metric"]
+            r = np.array([np.nan if v is None else v for v in row["ratio"]], dtype=float)
+            top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
+            miss = missing.get((section, fam, metric))
+            colour = cols[fam]
+            ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
+                    color=colour, alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.",
+                    label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+            if miss and miss["steps_to_goal"]:
+                end = min(miss["steps_to_goal"], x_hi)
+                xs = np.geomspace(steps[-1], end, 20)
+                fit = r[-1] * (xs / steps[-1]) ** miss["slope"]
+                ax.plot(xs / 1e3, fit, color=colour, lw=0.9, ls=(0, (2, 2)))
+        _log_axis(ax, "x")
+        _log_axis(ax, "y")
+        ax.set_xlim(steps[0] / 1e3 / 1.2, x_hi / 1e3)
+        ax.set_ylim(low, top)
+        ax.set_xlabel("training step [×1000]")
+        ax.set_ylabel("this run ÷ paper (median error)")
+        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9)
+    ax = axes[2]
+    for fam in FAMILY_NAMES:
+        e = result["intrinsic_dim"][fam]
+        share = np.array(e["exact_targets"], dtype=float) / e["targets"]
+        ax.plot(steps / 1e3, share, marker=markers[fam], ms=3, lw=1.1, color=cols[fam],
+                ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+    ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
+    ax.set_ylim(-0.03, 1.03)
+    _log_axis(ax, "x")
+    ax.set_xlim(steps[0] / 1e3 / 1.2, steps[-1] / 1e3 * 1.2)
+    ax.set_xlabel("training step [×1000]")
+    ax.set_ylabel("targets with Score-SVD† = n − k")
+    ax.set_title(f"intrinsic dimension (t = {result['params']['t']})", fontsize=9)
+    _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
+    fig.suptitle(f"{ROBOTS[robot].label}: the committed checkpoints of the run, measured as the final one",
+                 fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _probe_steps(ax, xs, steps):
+    """Dotted verticals at the probe's checkpoints, each labelled with its step just above ``ax``."""
+    for x, s in zip(xs, steps):
+        ax.axvline(x, color="0.55", lw=0.7, ls=":")
+        ax.text(x, 1.01, f"probe {s // 1000}k", transform=ax.get_xaxis_transform(), fontsize=6, ha="center",
+                va="bottom", color="0.35")
+
+
+def width_probe(probe: dict, factor: float = 2.0):
+    """The preset's run against the wider probe (``probe``: ``width_probe.json``) over training work (parameters ×
+    steps): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
+    run's checkpoints (labelled with their steps; the errors above ``factor`` at its last step drawn dark), the probe's
+    values at each of its checkpoints as large open markers joined by a dotted line (its steps labelled at the
+    top); right, the share of targets whose Score-SVD† median equals n − k."""
+    p = probe["params"]
+    robot = p["robot"]
+    base_x = np.array(p["base_compute"], dtype=float) / 1e9
+    probe_x = np.array(p["probe_compute"], dtype=float) / 1e9
+    cols, markers = _family_styles(robot)
+    fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
+    narrow, wide = p["base_model"]["width"], p["probe_model"]["width"]
+    for ax, section in zip(axes[:2], ("samples", "interpolation")):
+        _ratio_band(ax, factor)
+        top, low = factor * 1.5, 1.0
+        for row in (x for x in probe["ratios"] if x["section"] == section):
+            fam, metric = row["family"], row["metric"]
+            r = np.array([np.nan if v is None else v for v in row["base"]], dtype=float)
+            q = np.array([np.nan if v is None else v for v in row["probe"]], dtype=float)
+            top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
+            miss = r[-1] > factor
+            colour = cols[fam]
+            ax.plot(base_x, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7, color=colour,
+                    alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.")
+            ax.plot(probe_x, q, marker=markers[fam], ms=7 if miss else 5, mfc="none", mew=1.4 if miss else 0.8,
+                    color=colour, alpha=1.0 if miss else 0.5, ls=":", lw=0.8 if miss else 0.5)
+        _probe_steps(ax, probe_x, p["probe_steps"])
+        _log_axis(ax, "y")
+        ax.set_ylim(low, top)
+        for x, s in zip(base_x, p["base_steps"]):  # the run's step at each checkpoint
+            ax.text(x, low * 1.04, f"{s // 1000}k", fontsize=6, ha="center", va="bottom", color="0.35")
+        ax.set_xlabel("parameters × training steps [×10⁹]")
+        ax.set_ylabel("this run ÷ paper (median error)")
+        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9, pad=10)
+    ax = axes[2]
+    for fam in FAMILY_NAMES:
+        e = probe["intrinsic_dim"][fam]
+        colour = cols[fam]
+        share = np.array(e["exact_targets"]["base"], dtype=float) / e["targets"]
+        ax.plot(base_x, share, marker=markers[fam], ms=3, lw=1.1, color=colour, ls="--" if fam == "se3" else "-",
+                label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+        ax.plot(probe_x, np.array(e["exact_targets"]["probe"], dtype=float) / e["targets"], marker=markers[fam],
+                ms=7, mfc="none", mew=1.2, color=colour, ls=":", lw=0.6)
+    ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
+    _probe_steps(ax, probe_x, p["probe_steps"])
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_xlabel("parameters × training steps [×10⁹]")
+    ax.set_ylabel("targets with Score-SVD† = n − k")
+    ax.set_title("intrinsic dimension", fontsize=9, pad=10)
+    _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
+    fig.suptitle(f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide network at "
+                 f"step{'s' if len(p['probe_steps']) > 1 else ''} " + ", ".join(f"{s:,}" for s in p["probe_steps"])
+                 + " (open markers)", fontsize=9)
+    fig.tight_layout()
+    return fig
