@@ -4,6 +4,7 @@ formatting shared by all of them (:mod:`ikgeo.report._format`)."""
 
 from ikgeo.report._format import (
     markdown_table,
+    median_versus,
     provenance,
     results_provenance,
     verdict_mark,
@@ -12,5 +13,5 @@ from ikgeo.report._format import (
     word_list,
 )
 
-__all__ = ["markdown_table", "provenance", "results_provenance", "verdict_mark", "verdict_table", "versus",
+__all__ = ["markdown_table", "median_versus", "provenance", "results_provenance", "verdict_mark", "verdict_table", "versus",
            "word_list"]

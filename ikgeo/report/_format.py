@@ -5,20 +5,19 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import subprocess
-from pathlib import Path
 
-from ikgeo.paths import results_dir, run_dir
+from ikgeo.paths import REPO, results_dir, run_dir
 from ikgeo.presets import get_preset
 
 __all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_mark", "verdict_table",
            "word_list"]
 
-_REPO = Path(__file__).resolve().parent.parent
+
 
 
 def _git_commit() -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=_REPO, capture_output=True, text=True,
+        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True,
                               check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -107,3 +106,12 @@ def verdict_table(verdicts: list[dict]) -> str:
     rows = [[v["claim"], verdict_mark(v),
              "; ".join(v["misses"]) + (f" Caveat: {v['caveat']}." if v["caveat"] else "") or "–"] for v in verdicts]
     return markdown_table(["claim (the test applied)", "here", "conditions that miss"], rows)
+
+
+def median_versus(run: dict | None, paper, digits: int = 1) -> str:
+    """A table cell for a median with its 95 % CI (``run``: ``{"median", "ci_low", "ci_high"}``, None when the
+    quantity is free) against the paper's value: *paper / median [low, high] (×ratio)*, "–" when ``run`` is None."""
+    if run is None:
+        return "–"
+    return versus(paper, run["median"], digits=digits, ratio=True,
+                  extra=f"[{run['ci_low']:.{digits}f}, {run['ci_high']:.{digits}f}]")
