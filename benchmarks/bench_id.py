@@ -27,8 +27,8 @@ import torch
 
 import ikgeo
 from ikgeo import data
-from ikgeo.analysis import id_study
-from ikgeo.analysis.intrinsic_dim import score_svd
+from ikgeo.analysis import id_study, neighbourhood
+from ikgeo.analysis.score_svd import score_svd
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 from ikgeo.diffusion import load_model
 from ikgeo.diffusion.evaluate import sample_targets
@@ -78,13 +78,13 @@ def skdim_local_pca(q: np.ndarray, ratio: float) -> np.ndarray:
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        nn = min(id_study.LOCAL_PCA_NEIGHBOURS, len(q) - 1)
+        nn = min(neighbourhood.LOCAL_PCA_NEIGHBOURS, len(q) - 1)
         return skdim.id.lPCA(ver="ratio", alphaRatio=ratio).fit_pw(q, n_neighbors=nn).dimension_pw_
 
 
 def batched_local_pca(q: np.ndarray, ratio: float) -> np.ndarray:
-    nn = min(id_study.LOCAL_PCA_NEIGHBOURS, len(q) - 1)
-    return id_study.local_pca_dimensions(id_study.local_pca_spectra(q, nn), ratio)
+    nn = min(neighbourhood.LOCAL_PCA_NEIGHBOURS, len(q) - 1)
+    return neighbourhood.local_pca_dimensions(neighbourhood.local_pca_spectra(q, nn), ratio)
 
 
 def main(argv=None) -> int:

@@ -7,7 +7,7 @@ turns each into a short hash of what can change its behaviour:
 * its syntax tree, written back as code (``ast.unparse``), without docstrings and import statements, so that
   editing a comment or a docstring, or moving an import, keeps the fingerprint;
 * for every global name it reads, what that name stands for: the text of a module-level constant (and of the
-  constants that one reads), the fingerprint's own text hash of a package function or class, or the dotted
+  constants that one reads), the text hash of a package function (of a class: of its header), or the dotted
   name of an outside object (``np`` → ``numpy``), so that rebinding a name to other code changes it.
 
 No module name or line number enters, so moving a function to another module keeps its fingerprint. A method
@@ -19,6 +19,7 @@ disk now; :func:`missing` says which recorded fingerprints it no longer holds.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import sys
 import threading
@@ -134,6 +135,7 @@ class PackageIndex:
             name = ".".join(parts)
             self.modules[name] = _Module(name, ast.parse(file.read_text()))
         self._own: dict[tuple[str, str], str] = {}
+        self._all: frozenset[str] | None = None
 
     def _own_text(self, module: str, qualname: str, header: bool = False) -> str:
         node = self.modules[module].defs[qualname]
@@ -183,9 +185,11 @@ class PackageIndex:
         local = _imports_in(node)
         for name in sorted(_names_read(node)):
             kind, what = self._resolve(module, name, local=local)
-            if kind == "def":
+            if kind == "def":  # a class by its header: the methods that run are recorded themselves
                 mod_name, qual = what.split(":")
-                entries.append(f"{name}=def:{hashlib.sha256(self._own_text(mod_name, qual).encode()).hexdigest()[:16]}")
+                header = isinstance(self.modules[mod_name].defs[qual], ast.ClassDef)
+                own = self._own_text(mod_name, qual, header=header)
+                entries.append(f"{name}=def:{hashlib.sha256(own.encode()).hexdigest()[:16]}")
             elif kind == "const" and id(what) not in seen:
                 seen.add(id(what))
                 entries.append(f"{name}=const:{_text(what)}")
@@ -240,6 +244,8 @@ class PackageIndex:
 
     def all_fingerprints(self) -> set[str]:
         """Every definition's fingerprint, class headers included."""
+        if self._all is not None:
+            return self._all
         out = set()
         for name, mod in self.modules.items():
             for qual, node in mod.defs.items():
@@ -251,12 +257,20 @@ class PackageIndex:
                                          ast.ImportFrom)):
                     text = "\n".join([_text(stmt), *self._context(name, stmt, set())])
                     out.add(hashlib.sha256(text.encode()).hexdigest()[:16])
-        return out
+        self._all = frozenset(out)
+        return self._all
 
 
 def package_index(package_dir: Path = PACKAGE_DIR) -> PackageIndex:
-    """The package's definitions as they are on disk now."""
-    return PackageIndex(package_dir)
+    """The package's definitions as they are on disk now (parsed again only when a file changed)."""
+    files = sorted(Path(package_dir).rglob("*.py"))
+    stamp = tuple((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files)
+    return _index_for(str(package_dir), stamp)
+
+
+@functools.lru_cache(maxsize=4)
+def _index_for(package_dir: str, stamp: tuple) -> PackageIndex:
+    return PackageIndex(Path(package_dir))
 
 
 def current_fingerprints(package_dir: Path = PACKAGE_DIR) -> set[str]:

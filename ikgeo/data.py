@@ -32,7 +32,6 @@ solution set.
 
 from __future__ import annotations
 
-import json
 import zlib
 from dataclasses import dataclass
 from importlib.metadata import version
@@ -440,13 +439,3 @@ def _generate_and_write(robot, preset, split: str, seed: int, key: str, npz: Pat
     }
     write_json(manifest, meta, indent=2)
     return ds
-
-
-def manifest_of(robot: str, preset, split: str, seed: int | None = None) -> dict:
-    """The manifest JSON of a built dataset (build it first)."""
-    preset = get_preset(preset)
-    seed = preset.seed if seed is None else seed
-    key = dataset_key(robot, preset, split, seed)
-    path = cache_dir() / "datasets" / f"{robot}-{split}-{key}.json"
-    return json.loads(path.read_text())
-

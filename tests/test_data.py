@@ -109,7 +109,8 @@ def test_dedup_greedy_matches_naive_loop(rng):
 
 def test_deterministic_and_cached(cache):
     a = data.build("ur5", "smoke", "train", progress=False)
-    manifest = data.manifest_of("ur5", "smoke", "train")
+    key = data.dataset_key("ur5", get_preset("smoke"), "train", get_preset("smoke").seed)
+    manifest = json.loads((cache / "datasets" / f"ur5-train-{key}.json").read_text())
     files = sorted(p.name for p in (cache / "datasets").iterdir())
     assert len(files) == 2 and manifest["counts"] == a.counts()
     assert manifest["sha256"]["q"] == data._sha256(a.q)

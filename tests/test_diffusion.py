@@ -8,6 +8,7 @@ import torch
 
 import ikgeo
 from ikgeo.diffusion import Normalizer, Schedule, decode_from, invert, load_model, sample
+from ikgeo.diffusion.evaluate import sample_targets
 from ikgeo.diffusion.train import StratifiedSampler, train
 
 
@@ -209,8 +210,8 @@ def test_trained_model_loads_and_uses_condition(models):
     e1 = tm.denoiser(x, t, torch.as_tensor(c1[None], dtype=torch.float32))
     e2 = tm.denoiser(x, t, torch.as_tensor(c2[None], dtype=torch.float32))
     assert (e1 - e2).abs().max() > 1e-6  # R* reaches the prediction
-    qs = tm.sample_q(np.stack([c1, c2]))
-    assert qs.shape == (2, 6) and np.all(np.abs(qs) <= np.pi)
+    qs = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, np.stack([c1, c2]), 1, 0)
+    assert qs.shape == (2, 1, 6) and np.all(np.abs(qs) <= np.pi)
 
 
 def test_missing_checkpoint_names_the_command(models):

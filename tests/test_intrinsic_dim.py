@@ -145,7 +145,7 @@ def test_local_pca_matches_scikit_dimension(seed):
 
     import skdim
 
-    from ikgeo.analysis.id_study import local_pca_dimensions, local_pca_spectra
+    from ikgeo.analysis.neighbourhood import local_pca_dimensions, local_pca_spectra
 
     rng = np.random.default_rng(seed)
     n, d = 7, 1 + seed
@@ -163,7 +163,7 @@ def test_local_pca_matches_scikit_dimension(seed):
 
 def test_local_pca_reads_a_flat_disc_as_two_dimensional():
     """Points on a flat 2-D disc in R^6: every neighbourhood needs exactly two components at 99 %."""
-    from ikgeo.analysis.id_study import local_pca_dimensions, local_pca_spectra
+    from ikgeo.analysis.neighbourhood import local_pca_dimensions, local_pca_spectra
 
     rng = np.random.default_rng(0)
     basis = np.linalg.qr(rng.normal(size=(6, 2)))[0].T  # (2,6) orthonormal rows

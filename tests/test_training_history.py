@@ -169,8 +169,9 @@ def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_pa
     cks = committed_checkpoints("ur5", "smoke")
     run_history_study("ur5", "smoke", checkpoints=cks[-1:], study_parameters=FAST, progress=False, write=False)
     fast = th._read_stored(th.stored_results_file("ur5", "smoke", cks[-1], 0, FAST), th._study_keys(cks[-1], 0, FAST))
+    code = th._read_code(th.stored_results_file("ur5", "smoke", cks[-1], 0, FAST))
     for ck in cks:  # as a clone holds them: one results file per checkpoint (the fast study's stand in for them)
-        th._write_stored(th.stored_results_file("ur5", "smoke", ck), th._study_keys(ck, 0, {}), ck, fast)
+        th._write_stored(th.stored_results_file("ur5", "smoke", ck), th._study_keys(ck, 0, {}), ck, fast, code)
 
     def no_measuring(*a, **k):
         raise AssertionError("measured a checkpoint whose results were kept")
@@ -179,7 +180,7 @@ def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_pa
     res = run_history_study("ur5", "smoke", progress=False, write=False)
     assert res["params"]["steps"] == [20, 40]
     first = th.stored_results_file("ur5", "smoke", cks[0])
-    th._write_stored(first, {**th._study_keys(cks[0], 0, {}), "samples": "another-study-key"}, cks[0], fast)
+    th._write_stored(first, {**th._study_keys(cks[0], 0, {}), "samples": "another-study-key"}, cks[0], fast, code)
     with pytest.raises(AssertionError, match="measured a checkpoint"):
         run_history_study("ur5", "smoke", progress=False, write=False)
 
@@ -199,7 +200,7 @@ def test_a_changed_study_is_the_only_one_measured_again(run_with_history, tmp_pa
     store = th.stored_results_file("ur5", "smoke", final, 0, FAST)
     fast = th._read_stored(store, keys)
     th._write_stored(store, {**keys, "intrinsic_dim": "an-older-source"}, final,
-                     {**fast, "intrinsic_dim": {"stale": True}})
+                     {**fast, "intrinsic_dim": {"stale": True}}, th._read_code(store))
     assert set(th._read_stored(store, keys)) == {"samples", "interpolation"}
 
     def no_measuring(*a, **k):
@@ -216,23 +217,36 @@ def test_a_changed_study_is_the_only_one_measured_again(run_with_history, tmp_pa
     assert json.loads(store.read_text())["study_keys"] == keys
 
 
-def test_each_study_key_covers_only_its_own_sources():
-    """Every module a study's key hashes exists, the ID key does not hash the interpolation code, and each
-    study's key hashes only its own parameters."""
-    import importlib
-
+def test_each_study_key_covers_only_its_own_parameters():
+    """Each study's key hashes only its own parameters (and the checkpoint, seed and data version)."""
     from ikgeo.analysis import training_history as th
 
-    for modules in th.STUDY_MODULES.values():
-        for name in modules:
-            importlib.import_module(name)
-    assert "ikgeo.analysis.interp_study" not in th.STUDY_MODULES["intrinsic_dim"]
-    assert "ikgeo.analysis.id_study" not in th.STUDY_MODULES["interpolation"]
     ck = th.Checkpoint(step=1, commit=None, path=None, sha256="0" * 64, wall_seconds=None)
     a, b = th._study_keys(ck, 0, {}), th._study_keys(ck, 0, {"intrinsic_dim": {"t": 25}})
     assert a["intrinsic_dim"] != b["intrinsic_dim"] and a["samples"] == b["samples"]
     assert a["interpolation"] == b["interpolation"]
     assert th._study_keys(ck, 1, {})["samples"] != a["samples"]
+
+
+def test_a_study_whose_code_changed_is_measured_again(run_with_history, tmp_path, monkeypatch):
+    """A kept result whose recorded code the package no longer holds (a function the study ran was edited) is
+    not read back; the others are, and the record names functions the study really ran."""
+    from ikgeo.analysis import training_history as th
+    from ikgeo.code_keys import current_fingerprints, package_index
+
+    monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
+    final = committed_checkpoints("ur5", "smoke")[-1]
+    run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False)
+    keys = th._study_keys(final, 0, FAST)
+    store = th.stored_results_file("ur5", "smoke", final, 0, FAST)
+    code = th._read_code(store)
+    index = package_index()
+    assert index.fingerprint("ikgeo.analysis.id_study", "run_id_study") in code["intrinsic_dim"]
+    assert index.fingerprint("ikgeo.analysis.id_study", "run_id_study") not in code["interpolation"]
+    assert index.fingerprint("ikgeo.diffusion", "load_model") in code["samples"]
+    assert set(th._read_stored(store, keys)) == set(th.STUDIES)
+    edited = current_fingerprints() - {index.fingerprint("ikgeo.analysis.id_study", "run_id_study")}
+    assert set(th._read_stored(store, keys, edited)) == {"samples", "interpolation"}
 
 
 def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):
@@ -304,19 +318,3 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
         for fam, e in hist["interpolation"].items():
             assert e["t_bar"][i] == kept["interpolation"]["families"][fam]["t_bar"]
             assert e["tau_med"][i] == kept["interpolation"]["families"][fam]["tau_med"]
-
-
-def test_code_fingerprint_ignores_comments_and_docstrings_only():
-    """Editing a comment, a docstring or the line breaks of a study module keeps its fingerprint (and so the
-    kept results); any change to the code itself, a constant included, changes it."""
-    from ikgeo.analysis.training_history import code_fingerprint
-
-    base = '"""Module."""\nK = 20  # neighbours\n\n\ndef f(x):\n    """Twice x."""\n    return 2 * x\n'
-    same = ('"""Another text."""\nK = 20  # another comment\n\n\ndef f(x):\n    """Other words."""\n'
-            '    return (2\n            * x)\n')
-    assert code_fingerprint(base) == code_fingerprint(same)
-    for changed in (base.replace("K = 20", "K = 21"), base.replace("2 * x", "3 * x"),
-                    base.replace('    """Twice x."""\n', '    """Twice x."""\n    x = x + 1\n')):
-        assert code_fingerprint(changed) != code_fingerprint(base)
-    # a string that is not a docstring is code
-    assert code_fingerprint("x = 1\n'a'\n") != code_fingerprint("x = 1\n'b'\n")

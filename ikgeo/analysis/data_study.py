@@ -19,6 +19,10 @@
 Top level: ``robot``, ``preset``, ``seed``, ``n`` (joints), ``workspace`` ({r_min, r_max,
 z_min, z_max} of the sampling shell, metres).
 
+:func:`run_data_study` is the data page's study: it builds both splits, summarises them,
+draws the flange positions of its histogram (:func:`flange_radius_height`) and writes the
+report.
+
 :func:`training_settings` lists a preset's network and optimisation settings beside the
 paper's Table ``tab:training-hparams``.
 """
@@ -28,13 +32,14 @@ from __future__ import annotations
 import numpy as np
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES, pose_errors
-from ikgeo.data import queries_per_round
+from ikgeo.data import SPLITS, build, queries_per_round
 from ikgeo.diffusion.model import Denoiser
+from ikgeo.paths import results_dir, write_json
 from ikgeo.presets import get_preset
 from ikgeo.reference import paper_reference
 from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
 
-__all__ = ["summarize", "training_settings", "worst_errors"]
+__all__ = ["flange_radius_height", "run_data_study", "summarize", "training_settings", "worst_errors"]
 
 
 def worst_errors(robot, ds, family: str, chunk: int = 200_000) -> tuple[float | None, float | None]:
@@ -95,6 +100,44 @@ def summarize(robot, preset, datasets: dict, seed: int, rank_samples: int = 20) 
                 entry["ratio_to_paper"] = round(entry["train"]["configurations"] / paper, 4)
         report["families"][name] = entry
     return report
+
+
+def _check_flange_samples(count) -> None:
+    """Raise unless ``count`` (the flange histogram's number of configurations) is a positive integer."""
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"flange_samples must be a positive integer, got {count!r}")
+
+
+def flange_radius_height(robot, ds, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flange radius √(x²+y²) and height z (m,) m of ``count`` configurations of dataset ``ds`` (all of them when
+    it holds fewer), drawn without replacement by a generator seeded with ``seed``."""
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    _check_flange_samples(count)
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(ds.q), size=min(count, len(ds.q)), replace=False)
+    p_flange, _ = robot.fk(ds.q[pick])
+    return np.hypot(p_flange[:, 0], p_flange[:, 1]), p_flange[:, 2]
+
+
+def run_data_study(robot, preset="cpu", seed: int | None = None, rank_samples: int = 20,
+                   flange_samples: int = 50_000, write: bool = True,
+                   progress: bool = True) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The data page's numbers for one robot: both splits built (:func:`ikgeo.data.build`, ``seed`` None: the
+    preset's), their :func:`summarize` report, written to ``results/<preset>/<robot>/dataset.json`` unless
+    ``write`` is False, and the flange radius and height (m,) m of ``flange_samples`` training configurations
+    (:func:`flange_radius_height`, drawn with the dataset seed). Returns (report, radius, height)."""
+    robot = load_robot(robot) if isinstance(robot, str) else robot
+    preset = get_preset(preset)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
+        raise ValueError(f"seed must be an integer or None, got {seed!r}")
+    _check_flange_samples(flange_samples)
+    seed_used = preset.seed if seed is None else seed
+    built = {split: build(robot, preset, split, seed, progress=progress) for split in SPLITS}
+    report = summarize(robot, preset, built, seed_used, rank_samples=rank_samples)
+    flange_r, flange_z = flange_radius_height(robot, built["train"], flange_samples, seed_used)
+    if write:
+        write_json(results_dir(preset.name, robot.name) / "dataset.json", report, indent=2)
+    return report, flange_r, flange_z
 
 
 def training_settings(preset, robot: str | None = None) -> list[tuple[str, str, str]]:

@@ -29,15 +29,14 @@ were computed before it, and the sweeps at the study's own t (or K) repeat its e
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import torch
 from scipy.stats import bootstrap
 
 from ikgeo import data
-from ikgeo.analysis.intrinsic_dim import score_svd
+from ikgeo.analysis.neighbourhood import _baselines
 from ikgeo.analysis.score_anatomy import score_anatomy
+from ikgeo.analysis.score_svd import score_svd
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 from ikgeo.diffusion import model_for
 from ikgeo.diffusion.evaluate import sample_targets
@@ -46,7 +45,7 @@ from ikgeo.presets import get_preset
 from ikgeo.robots import load_robot
 
 __all__ = ["select_samples", "run_id_study", "valid_samples", "draw_streams", "SPREAD_DRAWS", "T_SWEEP", "K_SWEEP",
-           "VALID_POS_MM", "VALID_ORN_DEG", "ESTIMATOR_LABELS", "local_pca_spectra", "local_pca_dimensions"]
+           "VALID_POS_MM", "VALID_ORN_DEG", "ESTIMATOR_LABELS"]
 
 # the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
 ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD", "mle_nn10": "MLE (NN=10)",
@@ -57,8 +56,6 @@ K_SWEEP = (2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100)
 # a model sample is "valid" for the baselines when it satisfies its constraint to within these
 VALID_POS_MM = 20.0
 VALID_ORN_DEG = 5.0
-# neighbourhood size of the local-PCA baselines
-LOCAL_PCA_NEIGHBOURS = 20
 # how many times the Score-SVD estimate is redrawn (samples and perturbations) to show its spread
 SPREAD_DRAWS = 20
 # what a stream draws (the second entry of its seed)
@@ -104,28 +101,6 @@ def _median_ci(values: np.ndarray, seed: int) -> list[float]:
     return [float(res.confidence_interval.low), float(res.confidence_interval.high)]
 
 
-def local_pca_spectra(q: np.ndarray, n_neighbors: int) -> np.ndarray:
-    """Explained variances (N, min(n_neighbors, n)), descending, of each point's neighbourhood in q (N,n): its
-    ``n_neighbors`` nearest other points (the point itself excluded), centred. The same neighbourhoods and
-    spectra as scikit-dimension's ``lPCA().fit_pw`` (sklearn ``NearestNeighbors``, PCA's
-    ``explained_variance_``), for all points in one batched SVD instead of one PCA fit per point."""
-    from sklearn.neighbors import NearestNeighbors
-
-    _, idx = NearestNeighbors(n_neighbors=n_neighbors).fit(q).kneighbors()
-    nb = q[idx]  # (N,k,n)
-    nb = nb - nb.mean(axis=1, keepdims=True)
-    return np.linalg.svd(nb, compute_uv=False) ** 2 / (n_neighbors - 1)
-
-
-def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
-    """Pointwise local-PCA dimensions (N,) from explained variances (N,m) (:func:`local_pca_spectra`): the
-    number of leading components whose cumulative share of the variance first reaches ``ratio`` (scikit-dimension's
-    ``lPCA(ver="ratio", alphaRatio=ratio)``)."""
-    share = np.cumsum(spectra, axis=1)
-    share = share / share.max(axis=1, keepdims=True)
-    return (share < ratio).sum(axis=1) + 1
-
-
 def valid_samples(robot, constraint, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Which model samples the neighbourhood baselines see: ``q`` (N,n) rad wrapped to (−π, π], and the mask
     (N,) of those within ``VALID_POS_MM`` and ``VALID_ORN_DEG`` of ``constraint`` (a NaN error, that of a part
@@ -133,27 +108,6 @@ def valid_samples(robot, constraint, q: np.ndarray) -> tuple[np.ndarray, np.ndar
     q = robot.wrap(q)
     pos, orn = constraint.errors(robot, q)
     return q, (np.nan_to_num(pos) <= VALID_POS_MM) & (np.nan_to_num(orn) <= VALID_ORN_DEG)
-
-
-def _baselines(q: np.ndarray) -> dict[str, float]:
-    """Neighbourhood estimates of one point cloud q (N,n) in joint space: MLE and TwoNN from scikit-dimension,
-    local PCA batched (:func:`local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``)."""
-    import skdim
-
-    q = np.unique(np.round(q, 9), axis=0)  # zero distances make MLE and TwoNN return NaN
-    out = {k: float("nan") for k in ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")}
-    if len(q) < 12:
-        return out
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        out["mle_nn2"] = float(skdim.id.MLE().fit(q, n_neighbors=2).dimension_)
-        out["mle_nn10"] = float(skdim.id.MLE().fit(q, n_neighbors=10).dimension_)
-        nn = min(LOCAL_PCA_NEIGHBOURS, len(q) - 1)
-        spectra = local_pca_spectra(q, nn)
-        out["pca90"] = float(np.median(local_pca_dimensions(spectra, 0.90)))
-        out["pca99"] = float(np.median(local_pca_dimensions(spectra, 0.99)))
-        out["twonn"] = float(skdim.id.TwoNN().fit(q).dimension_)
-    return out
 
 
 def _sweep(tm, x0, c, values, t, K, which: str, seed: int, family: str) -> dict:
@@ -174,7 +128,7 @@ def _sweep(tm, x0, c, values, t, K, which: str, seed: int, family: str) -> dict:
 def _estimate(tm, ev, family: str, targets: int, per_target: int, t: int, K: int, seed: int, draw: int):
     """One Score-SVD estimate of ``family`` on its first ``targets`` held-out targets: the target indices
     (T,), analytic samples q (T,S,n) rad, their encodings x0 (T,S,2n), conditions c (T,S,15) and
-    :func:`ikgeo.analysis.intrinsic_dim.score_svd`'s result, from the streams of ``draw`` (:func:`draw_streams`)."""
+    :func:`ikgeo.analysis.score_svd.score_svd`'s result, from the streams of ``draw`` (:func:`draw_streams`)."""
     picks, perturbations = draw_streams(seed, family, draw, t, K)
     tids, q = select_samples(ev, family, targets, per_target, picks)
     T, S, n = q.shape

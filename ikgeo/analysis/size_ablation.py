@@ -34,11 +34,12 @@ from ikgeo.constraints import FAMILY_NAMES, get_family
 from ikgeo.diffusion import load_model
 from ikgeo.diffusion.evaluate import sample_targets, target_errors
 from ikgeo.diffusion.train import train
-from ikgeo.paths import cache_dir, results_dir, write_json, write_results
+from ikgeo.paths import cache_dir, read_results, results_dir, write_json, write_results
 from ikgeo.presets import ABLATIONS, content_hash, get_preset
 from ikgeo.robots import ROBOTS, load_robot
 
-__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "cell_dir", "findings", "EXECUTORS"]
+__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "section_results", "cell_dir", "findings",
+           "EXECUTORS"]
 
 EXECUTORS = ("local", "slurm")
 
@@ -199,6 +200,23 @@ def collect(robot: str, preset: str = "cpu", write: bool = True) -> dict:
     if write:
         write_results(preset, rob.name, "size_ablation", result)
     return result
+
+
+def section_results(robot: str, preset: str = "cpu", rerun: bool = False, jobs: int = 2) -> dict:
+    """The section's results of ``robot`` at ``preset``: ``results/<preset>/<robot>/size_ablation.json`` as it is,
+    or, with ``rerun`` or without that file, the sweep's unfinished cells run on ``jobs`` local processes and
+    gathered by :func:`collect` (which writes the file). Every parameter is checked before anything is read or run."""
+    load_robot(robot)
+    get_preset(preset)
+    if not isinstance(rerun, bool):
+        raise ValueError(f"rerun must be True or False, got {rerun!r}")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs must be a positive integer, got {jobs!r}")
+    stored = None if rerun else read_results(preset, robot, "size_ablation")
+    if stored is not None:
+        return stored
+    run_sweep(cells([robot], preset), jobs=jobs, progress=False)
+    return collect(robot, preset)
 
 
 def _primary(entry: dict) -> str:

@@ -7,16 +7,18 @@ learning trajectory. :func:`committed_checkpoints` reads the ``ema.pt`` of every
 the same run (robot, preset, data key, model size) as the current one, checks its sha256 against that
 ``meta.json``, and caches it under ``$IKGEO_CACHE/history``. :func:`run_history_study` then runs, on each of them,
 the sample-error table (``samples.json``), the ID study (``intrinsic_dim.json``) and the interpolation study
-(``interpolation.json``) with their default parameters, and the scorecard's tests on each. Measuring takes about 27
-minutes per checkpoint and arm at ``cpu`` on one core (both arms at once on the 2-core machine), so each
-checkpoint's three results are kept, each with the key of the study it was measured under (the checkpoint's
-sha256, the seed, that study's parameters, the data version and the code, docstrings and comments aside, of the
-modules that study runs, :data:`STUDY_MODULES`): at the default study they are committed, one file per
-checkpoint, under ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_keys``, ``step``,
+(``interpolation.json``) with their default parameters, and the scorecard's tests on each.
+
+Measuring is the expensive part (tens of minutes per checkpoint at ``cpu``), so each checkpoint's three results
+are kept, each under a key (the checkpoint's sha256, the seed, that study's parameters and the data version) and
+beside a record of the code it ran: the fingerprints of every package function the study executed, taken while
+it ran (:class:`ikgeo.code_keys.CodeTrace`). A kept result is reused only while its key matches and the package
+still holds every recorded fingerprint, so editing a function a study runs measures that study again, while
+editing a comment, a docstring or a function it does not run, or moving a function to another module, does not.
+At the default study the kept results are committed, one file per checkpoint, under
+``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json`` (keys ``study_keys``, ``study_code``, ``step``,
 ``sha256``, ``samples``, ``intrinsic_dim``, ``interpolation``: the three sections' results as their pages write
-them); at any other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). A later
-history, on this machine or a fresh clone, reads them back and measures only the studies whose key differs (a
-change to the ID study's source re-measures the ID study of every checkpoint, not its samples or interpolation). The
+them); at any other seed or parameters they go to ``$IKGEO_CACHE/history`` (:func:`stored_results_file`). The
 final checkpoint's results, read from the sections' results files when they match, are kept the same way, so a
 history taken after the run is extended measures only the new checkpoint.
 
@@ -57,8 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ikgeo.analysis.id_study import run_id_study
-from ikgeo.analysis.interp_study import run_interpolation_study
+from ikgeo.analysis import id_study, interp_study
 from ikgeo.analysis.scorecard import (
     FACTOR,
     error_ratios,
@@ -66,15 +67,15 @@ from ikgeo.analysis.scorecard import (
     interp_verdicts,
     sample_verdicts,
 )
+from ikgeo.code_keys import CodeTrace, current_fingerprints, fingerprint_of, missing, package_index
 from ikgeo.constraints import FAMILY_NAMES
 from ikgeo.data import DATA_VERSION
-from ikgeo.diffusion import load_model
-from ikgeo.diffusion.evaluate import samples_report
+from ikgeo.diffusion import evaluate, load_model
 from ikgeo.paths import cache_dir, read_results, results_dir, run_dir, write_json, write_results
 from ikgeo.presets import get_preset
 from ikgeo.robots import load_robot
 
-__all__ = ["HORIZON", "Checkpoint", "code_fingerprint", "committed_checkpoints", "exact_targets", "extrapolate",
+__all__ = ["HORIZON", "STUDIES", "Checkpoint", "committed_checkpoints", "exact_targets", "extrapolate",
            "run_history_study", "stored_results_file"]
 
 _SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
@@ -180,7 +181,8 @@ def _reuse(preset, robot: str, step: int, seed: int):
     if any(res is None for res in out.values()):
         return None
     sm, idp, inp = out["samples"], out["intrinsic_dim"]["params"], out["interpolation"]["params"]
-    d_sm, d_id, d_in = _defaults(samples_report), _defaults(run_id_study), _defaults(run_interpolation_study)
+    d_sm, d_id = _defaults(evaluate.samples_report), _defaults(id_study.run_id_study)
+    d_in = _defaults(interp_study.run_interpolation_study)
     grid = [g for g in d_in["t_bar_grid"] if g <= preset.diffusion.T - 1]
     same = [sm["checkpoint_step"] == step, sm["samples_per_target"] == d_sm["samples_per_target"],
             idp["checkpoint_step"] == step, idp["seed"] == seed, idp["t"] == d_id["t"], idp["K"] == d_id["K"],
@@ -195,50 +197,15 @@ def _reuse(preset, robot: str, step: int, seed: int):
     return out if all(same) else None
 
 
-# the modules whose source each study runs: a change to one invalidates the kept results of the studies that
-# run it, and only those
-STUDY_MODULES = {
-    "samples": ("ikgeo.diffusion.evaluate", "ikgeo.diffusion.ddim", "ikgeo.constraints"),
-    "intrinsic_dim": ("ikgeo.analysis.id_study", "ikgeo.analysis.intrinsic_dim", "ikgeo.analysis.score_anatomy",
-                      "ikgeo.diffusion.evaluate", "ikgeo.diffusion.ddim", "ikgeo.constraints"),
-    "interpolation": ("ikgeo.analysis.interp_study", "ikgeo.analysis.interpolation", "ikgeo.diffusion.ddim",
-                      "ikgeo.diffusion.forward_mode", "ikgeo.constraints"),
-}
-STUDIES = tuple(STUDY_MODULES)
-
-
-def code_fingerprint(source: str) -> bytes:
-    """What of a module's source can change its results: its syntax tree without docstrings, written back as
-    code (``ast.unparse``: comments, blank lines and line breaks are not in the tree), so editing a comment or a
-    docstring of a study's module does not discard the results kept under its key. (``ast.unparse`` rather than
-    ``ast.dump``, whose output changes with the Python version even where the code does not.)"""
-    import ast
-
-    tree = ast.parse(source)
-    for node in ast.walk(tree):
-        body = getattr(node, "body", None)
-        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
-                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
-            node.body = body[1:] or [ast.Pass()]
-    return ast.unparse(tree).encode()
+STUDIES = ("samples", "intrinsic_dim", "interpolation")
 
 
 def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
-    """Cache key of each of one checkpoint's three results (study name → key): its sha256, the seed, that
-    study's parameters, the data version and the code of that study's :data:`STUDY_MODULES`
-    (:func:`code_fingerprint`)."""
-    import importlib
-
-
-    keys = {}
-    for study, modules in STUDY_MODULES.items():
-        key = hashlib.sha256(json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True,
-                                        default=list).encode())
-        for name in modules:
-            key.update(code_fingerprint(Path(importlib.import_module(name).__file__).read_text()))
-        keys[study] = key.hexdigest()[:16]
-    return keys
+    """Cache key of each of one checkpoint's three results (study name → key): its sha256, the seed, that study's
+    parameters and the data version. The code each result was measured with is kept beside it (``study_code``) and
+    checked on reading (:func:`_read_stored`)."""
+    return {study: hashlib.sha256(json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True,
+                                             default=list).encode()).hexdigest()[:16] for study in STUDIES}
 
 
 def exact_targets(id_family: dict) -> int:
@@ -261,19 +228,41 @@ def stored_results_file(robot: str, preset: str, ck: Checkpoint, seed: int = 0,
     return cache_dir() / "history" / f"{robot}-{preset}" / f"results-{name.hexdigest()[:16]}.json"
 
 
-def _read_stored(path: Path, keys: dict[str, str]) -> dict:
-    """The results kept at ``path`` (study name → result) of the studies whose kept key equals ``keys``' (the
-    others are missing: their checkpoint, parameters, data version or source differ, so they must be measured
-    again); empty when there is no file."""
+def _read_stored(path: Path, keys: dict[str, str], current: set[str] | None = None) -> dict:
+    """The results kept at ``path`` (study name → result) of the studies whose kept key equals ``keys``' and whose
+    recorded code (``study_code``: the fingerprints of every function the study ran, :mod:`ikgeo.code_keys`) the
+    package still holds (``current``, default :func:`ikgeo.code_keys.current_fingerprints`). The others are
+    missing: their checkpoint, parameters, data version or code differ, so they must be measured again. Empty
+    when there is no file."""
     if not path.exists():
         return {}
     kept = json.loads(path.read_text())
-    return {name: kept[name] for name in STUDIES if kept.get("study_keys", {}).get(name) == keys[name]}
+    current = current_fingerprints() if current is None else current
+    code = kept.get("study_code", {})
+    return {name: kept[name] for name in STUDIES if kept.get("study_keys", {}).get(name) == keys[name]
+            and name in code and not missing(code[name], current)}
 
 
-def _write_stored(path: Path, keys: dict[str, str], ck: Checkpoint, res: dict) -> None:
+def _read_code(path: Path) -> dict[str, list[str]]:
+    """The ``study_code`` kept at ``path`` (study name → fingerprints), empty when there is no file."""
+    return json.loads(path.read_text()).get("study_code", {}) if path.exists() else {}
 
-    write_json(path, {"study_keys": keys, "step": ck.step, "sha256": ck.sha256, **{k: res[k] for k in STUDIES}})
+
+def _write_stored(path: Path, keys: dict[str, str], ck: Checkpoint, res: dict, code: dict[str, list[str]]) -> None:
+    write_json(path, {"study_keys": keys, "study_code": {k: code[k] for k in STUDIES}, "step": ck.step,
+                      "sha256": ck.sha256, **{k: res[k] for k in STUDIES}})
+
+
+def _current_code(robot: str, preset: str, study: str, current: set[str]) -> list[str] | None:
+    """A ``study_code`` record of ``study`` kept for ``robot`` at ``preset`` (committed or cached) that the package's
+    code still holds: what the study runs today, for a result read from a section's results file (measured by the
+    page, not under a trace). None when no kept record is current."""
+    folders = (results_dir(preset, robot) / "history", cache_dir() / "history" / f"{robot}-{preset}")
+    for file in (f for folder in folders if folder.exists() for f in sorted(folder.glob("*.json"))):
+        code = _read_code(file).get(study)
+        if code and not missing(code, current):
+            return code
+    return None
 
 
 def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None = None, seed: int = 0,
@@ -300,32 +289,37 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
         raise ValueError(f"study_parameters keys must be among 'samples', 'intrinsic_dim', 'interpolation', "
                          f"got {sorted(unknown)}")
     per_step = []
+    index = package_index()
+    current = index.all_fingerprints()
     bar = tqdm(cks, desc=f"history {robot.name}", disable=not progress)
     for ck in bar:
         bar.set_postfix_str(f"step {ck.step}")
-        tm = load_model(robot.name, preset, path=ck.path)
+        with CodeTrace() as loading:
+            tm = load_model(robot.name, preset, path=ck.path)
         keys = _study_keys(ck, seed, kw)
         store = stored_results_file(robot.name, preset.name, ck, seed, kw)
-        kept = _read_stored(store, keys)
-        res = dict(kept)
+        kept = _read_stored(store, keys, current)
+        res, code = dict(kept), {k: v for k, v in _read_code(store).items() if k in kept}
         if len(kept) < len(STUDIES) and reuse_results and ck.commit is None and not kw:
             reused = _reuse(preset, robot.name, tm.step, seed)
-            if reused is not None:  # kept below, so that once the run is extended, this step is not re-measured
-                res = {**reused, **res}
-        missing = [name for name in STUDIES if name not in res]
-        for name in missing:  # ≈ 30 min at cpu for all three: say which study runs, so a long wait is not a silent one
+            records = {k: _current_code(robot.name, preset.name, k, current) for k in STUDIES if k not in kept}
+            if reused is not None and all(records.values()):  # kept below, so that an extended run skips this step
+                res, code = {**reused, **res}, {**records, **code}
+        for name in [name for name in STUDIES if name not in res]:  # ≈ 30 min at cpu for all three: say which runs
             bar.set_postfix_str(f"step {ck.step}: {name.replace('_', ' ')}")
-            if name == "samples":
-                res[name] = samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))
-            elif name == "intrinsic_dim":
-                res[name] = run_id_study(robot, preset, seed=seed, model=tm, write=False, progress=False,
-                                         **kw.get("intrinsic_dim", {}))
-            else:
-                res[name] = run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
-                                                    progress=False, **kw.get("interpolation", {}))
+            with CodeTrace() as trace:
+                if name == "samples":
+                    res[name] = evaluate.samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))
+                elif name == "intrinsic_dim":
+                    res[name] = id_study.run_id_study(robot, preset, seed=seed, model=tm, write=False,
+                                                      progress=False, **kw.get("intrinsic_dim", {}))
+                else:
+                    res[name] = interp_study.run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
+                                                                     progress=False, **kw.get("interpolation", {}))
+            code[name] = fingerprint_of(loading.executed | trace.executed, index)
         if len(kept) < len(STUDIES):
-            _write_stored(store, keys, ck, res)
-            res = _read_stored(store, keys)  # as a later run reads it back (tuples become lists)
+            _write_stored(store, keys, ck, res, code)
+            res = _read_stored(store, keys, current)  # as a later run reads it back (tuples become lists)
         per_step.append(res)
     steps = [ck.step for ck in cks]
     id_params = per_step[-1]["intrinsic_dim"]["params"]

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from ikgeo.diffusion.ddim import decode_from, invert, sample
@@ -30,13 +29,6 @@ class TrainedModel:
     schedule: Schedule
     path: Path
     step: int
-
-    @torch.no_grad()
-    def sample_q(self, conditions: np.ndarray, seed: int = 0) -> np.ndarray:
-        """Joint-space DDIM samples (B,n) rad for conditions (B,15)."""
-        c = torch.as_tensor(conditions, dtype=torch.float32)
-        x0 = sample(self.denoiser, self.schedule, c, generator=torch.Generator().manual_seed(seed))
-        return self.normalizer.decode(x0).numpy().astype(np.float64)
 
 
 def load_model(robot: str, preset="cpu", device: str = "cpu", path: Path | None = None) -> TrainedModel:

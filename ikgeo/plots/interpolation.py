@@ -109,7 +109,9 @@ def se3_branch(result: dict, robot_obj):
 def id_vs_interp(id_result, interp_result, families=("plane", "position", "line+orientation", "se3")):
     """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with the divergence
     line. ``id_result`` / ``interp_result``: one robot's results, or lists of several robots' (overlaid in their
-    colours, as the paper draws both arms)."""
+    colours, as the paper draws both arms); None, and no figure, when ``id_result`` is None (no ID results)."""
+    if id_result is None:
+        return None
     id_results = id_result if isinstance(id_result, list) else [id_result]
     interp_results = interp_result if isinstance(interp_result, list) else [interp_result]
     fig, axes = plt.subplots(2, len(families), figsize=(9, 4), sharex="col")

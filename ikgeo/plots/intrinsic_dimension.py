@@ -47,12 +47,15 @@ def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10
 def id_seed_spread(result: dict, estimator: str = "score_svd_dagger"):
     """How the ID study's estimate moves when it is redrawn: per family, one disc per value the redraws'
     medians over targets took (area ∝ how many draws, count written beside it), the study's own draw as a cross
-    and the analytic n − k as a grey bar (``families.<family>.seed_spread`` of ``intrinsic_dim.json``)."""
+    and the analytic n − k as a grey bar (``families.<family>.seed_spread`` of ``intrinsic_dim.json``); None,
+    and no figure, when the study made no redraws (``spread_draws = 0``)."""
+    draws = result["params"]["spread_draws"]
+    if not draws:
+        return None
     robot = result["params"]["robot"]
     fams = FAMILY_NAMES
     fig, ax = plt.subplots(figsize=(8.0, 2.6))
     col = robot_colour(robot)
-    draws = result["params"]["spread_draws"]
     for x, f in enumerate(fams):
         e = result["families"][f]
         ax.plot([x - 0.3, x + 0.3], [e["analytic_id"]] * 2, color="0.6", lw=3, solid_capstyle="butt",

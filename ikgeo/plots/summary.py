@@ -19,7 +19,9 @@ __all__ = ['paper_ratios', 'overview']
 def paper_ratios(rows: list[dict], factor: float = 2.0):
     """This run's median error ÷ the paper's (log axis) for every family and metric the paper reports, one panel
     per section ("samples", "interpolation"), one marker colour per robot, the band ≤ ``factor`` shaded
-    (``rows``: :func:`ikgeo.analysis.scorecard.error_ratios`)."""
+    (``rows``: :func:`ikgeo.analysis.scorecard.error_ratios`); None when ``rows`` is empty (nothing to draw)."""
+    if not rows:
+        return None
     sections = [s for s in ("samples", "interpolation") if any(r["section"] == s for r in rows)]
     titles = {"samples": "DDIM samples (vs jointly-trained model)", "interpolation": "linear interpolation paths"}
     robots = list(dict.fromkeys(r["robot"] for r in rows))
@@ -54,11 +56,14 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
     (filled, with 95 % CIs) and local MLE at NN = 10 (open) against the analytic n − k on every condition of each
     robot in ``id_results`` (``intrinsic_dim.json`` dicts); (b) the mean score spectrum of ``family`` for each of
     them (σ_i / σ_1), with the Score-SVD† gap; (c) the end-effector positions along the decoded linear paths of
-    ``family`` in ``interp_result`` (one robot's ``interpolation.json``), opaque at α = 0 to faint at α = 1."""
+    ``family`` in ``interp_result`` (one robot's ``interpolation.json``), opaque at α = 0 to faint at α = 1. None
+    when a robot's ID results or ``interp_result`` is None (a results file is missing: nothing to draw)."""
 
     check_choice(family, FAMILY_NAMES, "family")
     if not FAMILIES[family].position_axes:
         raise ValueError(f"family must constrain the position (panel c draws positions), got {family!r}")
+    if None in id_results or interp_result is None:
+        return None
     fig = plt.figure(figsize=(9.6, 3.1))
     ax = fig.add_subplot(1, 3, 1)
     top = 0
