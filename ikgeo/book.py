@@ -18,12 +18,12 @@ from pathlib import Path
 from tqdm.auto import tqdm
 
 from ikgeo._checks import check_choice
+from ikgeo.paths import REPO, atomic_write
 from ikgeo.presets import get_preset
 from ikgeo.robots import ROBOTS
 
 __all__ = ["SECTIONS", "AFTER", "ONCE", "execute", "build"]
 
-REPO = Path(__file__).resolve().parent.parent
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
 SECTIONS: dict[str, tuple[str, ...]] = {"dataset": ("ur5", "panda"), "diffusion": ("ur5", "panda"),
                                         "intrinsic_dimension": ("ur5", "panda"),
@@ -127,19 +127,17 @@ def _execute_into(section: str, robot: str | None, preset: str, parameters: dict
     import papermill as pm
 
     out = out_dir / (f"{section}.ipynb" if robot is None else f"{section}_{robot}.ipynb")
-    tmp_out = out.with_name("." + out.name + ".tmp.ipynb")
     with tempfile.TemporaryDirectory() as tmp:
         src = Path(tmp) / f"{section}.ipynb"
         jupytext.write(jupytext.read(REPO / "notebooks" / f"{section}.md"), src)
         params = {"preset": preset, **parameters} if robot is None else {"robot": robot, "preset": preset, **parameters}
-        try:
-            pm.execute_notebook(str(src), str(tmp_out), parameters=params, cwd=str(REPO), progress_bar=False,
+
+        def execute(path: Path) -> None:
+            pm.execute_notebook(str(src), str(path), parameters=params, cwd=str(REPO), progress_bar=False,
                                 kernel_name="python3")
-            _sanitize(tmp_out, robot)
-            tmp_out.replace(out)
-        finally:
-            if tmp_out.exists():
-                tmp_out.unlink()
+            _sanitize(path, robot)
+
+        atomic_write(out, execute)
     return out
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ikgeo import book, data
 from ikgeo.analysis import size_ablation as sa
@@ -14,13 +15,48 @@ from ikgeo.diffusion import load_model
 from ikgeo.diffusion.evaluate import samples_report
 from ikgeo.diffusion.train import train
 from ikgeo.paths import results_dir, write_json
-from ikgeo.presets import WIDTH_PROBES, get_preset
+from ikgeo.presets import PRESETS, WIDTH_PROBES, get_preset
 from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
 
 
 def _robot_names() -> list[str]:
     """Every registered arm: the paper's two and any added by the modules in ``IKGEO_PLUGINS``."""
     return list(ROBOTS)
+
+
+PRESET_HELP = "smoke: seconds, for tests; cpu: the default, the rendered book; paper: the paper's sizes (a GPU)"
+
+
+class CommandError(Exception):
+    """A mistake in a command's arguments that argparse cannot see (malformed JSON, conflicting values)."""
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def _add_robot(p: argparse.ArgumentParser, allow_all: bool = True, help: str = "which robot") -> None:
+    """``--robot``, one of the registered arms (or ``all``, the default, where ``allow_all``)."""
+    if allow_all:
+        p.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help=f"{help} (default: all)")
+    else:
+        p.add_argument("--robot", choices=_robot_names(), required=True, help=help)
+
+
+def _add_preset(p: argparse.ArgumentParser, help: str = PRESET_HELP, choices=None) -> None:
+    """``--preset``, one of the registered presets (default cpu)."""
+    p.add_argument("--preset", choices=list(choices or PRESETS), default="cpu", help=f"{help} (default: cpu)")
+
+
+def _add_seed(p: argparse.ArgumentParser, default: int | None, help: str) -> None:
+    """``--seed``, a non-negative integer."""
+    p.add_argument("--seed", type=_seed, default=default, help=help)
 
 
 def _robots(choice: str) -> list[str]:
@@ -168,7 +204,12 @@ def _ablation(args) -> int:
     robots = _robots(args.robot)
     families = FAMILY_NAMES if args.family == "all" else [args.family]
     todo = sa.cells(robots, args.preset, families, args.sizes)
-    slurm = json.loads(args.slurm_params) if args.slurm_params else None
+    try:
+        slurm = json.loads(args.slurm_params) if args.slurm_params else None
+    except json.JSONDecodeError as e:
+        raise CommandError(f"--slurm-params must be a JSON object, e.g. '{{\"timeout_min\": 60}}' ({e})") from None
+    if slurm is not None and not isinstance(slurm, dict):
+        raise CommandError(f"--slurm-params must be a JSON object, got {args.slurm_params!r}")
     t0 = time.perf_counter()
     sa.run_sweep(todo, executor=args.executor, jobs=args.jobs, progress=not args.quiet, slurm_params=slurm,
                  slurm_folder=args.slurm_folder)
@@ -220,9 +261,8 @@ def build_parser() -> argparse.ArgumentParser:
     fam = sub.add_parser("families", help="list the seven constraint families and their intrinsic dimensions",
                          description="Print each constraint family's selection vector m, codimension k and the "
                                      "intrinsic dimension n − rank Dh_c computed for each robot.")
-    fam.add_argument("--robot", choices=[*_robot_names(), "all"], default="all",
-                     help="robot to compute intrinsic dimensions for (default: all)")
-    fam.add_argument("--seed", type=int, default=0, help="seed of the random on-manifold configurations (default: 0)")
+    _add_robot(fam, help="robot to compute intrinsic dimensions for")
+    _add_seed(fam, 0, "seed of the random on-manifold configurations (default: 0)")
     fam.set_defaults(func=_families)
     dat = sub.add_parser(
         "data", help="generate the training / evaluation datasets (cached)",
@@ -231,12 +271,11 @@ def build_parser() -> argparse.ArgumentParser:
                     "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json: "
                     "counts, configurations per target, the worst error of any configuration against its own "
                     "target, and the analytic dimension checked against the rank of Dh_c on the data.")
-    dat.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
-    dat.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
-                     help="smoke: seconds, for tests; cpu: the default (the book); paper: the paper's counts")
+    _add_robot(dat)
+    _add_preset(dat)
     dat.add_argument("--split", choices=["train", "eval", "all"], default="all",
                      help="train: capped training sets; eval: held-out targets with complete solution sets")
-    dat.add_argument("--seed", type=int, default=None, help="random seed (default: the preset's)")
+    _add_seed(dat, None, "random seed (default: the preset's)")
     dat.add_argument("--quiet", action="store_true", help="no progress bars")
     dat.set_defaults(func=_data)
     tr = sub.add_parser(
@@ -246,10 +285,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "robot whose run sets its own network, as the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS): "
                     "ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt (full state, every "
                     "checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and meta.json. Override the directory root with $IKGEO_MODELS.")
-    tr.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
-    tr.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu",
-                    help="smoke: seconds, for tests; cpu: the default, sized for a 2-core CPU; paper: the paper's "
-                         "25.6M-parameter model and 500k steps (a GPU)")
+    _add_robot(tr, allow_all=False)
+    _add_preset(tr)
     tr.add_argument("--resume", action="store_true", help="continue from resume.pt (same weights as an "
                     "uninterrupted run on the same machine)")
     tr.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
@@ -264,10 +301,10 @@ def build_parser() -> argparse.ArgumentParser:
                     "them with atan2 and report per family the median position (mm) and orientation (deg) error, "
                     "beside the paper's jointly-trained model (Table tab:size-sweep-compare). Writes "
                     "results/<preset>/<robot>/samples.json (keys per family: pos_mm, orn_deg).")
-    sm.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
-    sm.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which trained model")
+    _add_robot(sm)
+    _add_preset(sm, "which trained model")
     sm.add_argument("--samples", type=_positive_int, default=10, help="samples per held-out target (default 10)")
-    sm.add_argument("--seed", type=int, default=0, help="sampling seed (default 0)")
+    _add_seed(sm, 0, "sampling seed (default 0)")
     sm.add_argument("--quiet", action="store_true", help="no progress bars")
     sm.set_defaults(func=_samples)
     hi = sub.add_parser(
@@ -275,14 +312,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Read each checkpoint of the robot's run folder (models/<robot>-<preset>/, or …-w<width>/) "
                     "from the git history (the same run: robot, preset, data key and model size; sha256 checked), "
                     "and measure it as the results pages measure the final one: samples.json, the ID study and the interpolation study, then the summary "
-                    "page's tests. Writes results/<preset>/<robot>/training_history.json. About 30 minutes per "
-                    "checkpoint and robot at cpu on one core (both robots at once on two); each checkpoint's "
-                    "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) and "
-                    "read back, so only checkpoints not yet measured by the current code are measured. Outside a "
-                    "git clone only the current checkpoint is measured.")
-    hi.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="which robot (default: all)")
-    hi.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="which run (default: cpu)")
-    hi.add_argument("--seed", type=int, default=0, help="seed of the three studies (default 0)")
+                    "page's tests. Writes results/<preset>/<robot>/training_history.json. Each checkpoint's "
+                    "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) "
+                    "with a record of the code that measured them, and read back while that code is unchanged, so "
+                    "only what the current code has not measured is measured. Outside a git clone only the "
+                    "current checkpoint is measured.")
+    _add_robot(hi)
+    _add_preset(hi, "which run")
+    _add_seed(hi, 0, "seed of the three studies (default 0)")
     hi.add_argument("--recompute", action="store_true",
                     help="also recompute the final checkpoint instead of reading the results pages' files")
     hi.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -300,9 +337,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "results/<preset>/<robot>/width_probe.json. At cpu: a 4.16M-parameter network, about 85 minutes "
                     "on two threads for the first 60,000 steps, 52 for the next 40,000 and 147 for the 60,000 after "
                     "that (a slower machine), then 10 to 24 minutes to measure each new cycle end.")
-    wp.add_argument("--robot", choices=_robot_names(), required=True, help="which robot")
-    wp.add_argument("--preset", choices=sorted(__import__("ikgeo.presets").presets.WIDTH_PROBES), default="cpu",
-                    help="whose probe (default: cpu)")
+    _add_robot(wp, allow_all=False)
+    _add_preset(wp, "whose probe", choices=sorted(WIDTH_PROBES))
     wp.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
     wp.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads (default: torch's)")
     wp.add_argument("--quiet", action="store_true", help="no progress bars")
@@ -316,9 +352,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "results/<preset>/<robot>/size_ablation.json. Slurm example: python -m ikgeo ablation "
                     "--preset paper --executor slurm --slurm-params '{\"slurm_partition\": \"gpu\", "
                     "\"gpus_per_node\": 1, \"timeout_min\": 1440}'")
-    ab.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
-    ab.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
-    ab.add_argument("--family", choices=["all", *__import__("ikgeo.constraints").constraints.FAMILY_NAMES],
+    _add_preset(ab)
+    _add_robot(ab, help="robot(s)")
+    ab.add_argument("--family", choices=["all", *FAMILY_NAMES],
                     default="all", help="one family only (default: all)")
     ab.add_argument("--sizes", type=_positive_int, nargs="+", default=None,
                     help="N values to run instead of the preset's grid (no results file is written)")
@@ -337,8 +373,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "training-history pages after the others, whose results they reuse), then the summary page "
                     "once into book/results/summary.ipynb, then build the book with `jupyter-book build . -W` into "
                     "_build/html.")
-    run.add_argument("--preset", choices=["smoke", "cpu", "paper"], default="cpu", help="preset (default: cpu)")
-    run.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help="robot(s) (default: all)")
+    _add_preset(run)
+    _add_robot(run, help="robot(s)")
     run.add_argument("--only", action="append", metavar="SECTION",
                      help="run only this section (repeatable); sections: " + ", ".join([*book.SECTIONS, *book.ONCE])
                      + " (summary reads the others' results files)")
@@ -349,8 +385,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
     run.add_argument("--jobs", type=_positive_int, default=None,
                      help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))")
-    run.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
-    run.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
+    steps = run.add_mutually_exclusive_group()
+    steps.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
+    steps.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
     run.set_defaults(func=_run)
     book_cmd = sub.add_parser("book", help="build the Jupyter Book into _build/html",
                           description="Build the book with `jupyter-book build . -W` (a warning fails the build) "
@@ -360,5 +397,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    args = build_parser().parse_args(argv)
-    return args.func(args)
+    """Run one command; a mistake in its input ends in one line naming it and exit code 2, never a traceback."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except (CommandError, ValueError, FileNotFoundError) as e:
+        print(f"{parser.prog} {args.command}: error: {e}", file=sys.stderr)
+        return 2

@@ -76,12 +76,12 @@ def test_learning_curve_paragraph_counts_cycles_that_ended_lower(ur5, paper):
     curve = ur5["learning_curve"]
     steps, orn = curve["steps"], curve["families"]["se3"]["orn_deg"]
     ends = [steps.index(s) for s, _ in ur5["cycles"][1:]] + [len(steps) - 1]
-    for i, value in zip(ends, (8.0, 4.0, 2.0, 1.5, 1.2, 1.1, 1.05)):  # drops 4, 2, 0.5, 0.3, 0.1, 0.05: shrinking
+    for i, value in zip(ends, (20.0, 12.0, 8.0, 6.0, 5.0, 4.5, 4.25)):  # drops 8, 4, 2, 1, 0.5, 0.25: shrinking
         orn[i] = value
     assert page.learning_curve_paragraphs(ur5, paper)[0].endswith(
         "each cycle ended below the previous one, by less each time.")
-    orn[ends[3]] = 2.5  # the fourth cycle ends above the third
-    assert page.learning_curve_paragraphs(ur5, paper)[0].endswith("4 of 6 cycles ended below the previous one.")
+    orn[ends[3]] = 9.0  # the fourth cycle ends above the third
+    assert page.learning_curve_paragraphs(ur5, paper)[0].endswith("5 of 6 cycles ended below the previous one.")
     for i in ends[:-1]:  # no restart makes the next evaluation worse
         orn[i + 1] = orn[i] - 0.01
     assert "At 0 of 6 warm restarts" in page.learning_curve_paragraphs(ur5, paper)[0]

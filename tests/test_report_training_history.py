@@ -157,6 +157,7 @@ def test_extrapolation_of_one_error_without_training_times_or_restarts():
     text = th.extrapolation_paragraph(h, "smoke")  # no restarts, no low_t
     assert text == ("1 error of the Franka is above 2× the paper's at step 300,000. Extrapolated, the last of them "
                     "would come within 2× at about 323k steps, 1.1× the training so far. ")
+    assert "whole cycle" not in th.extrapolation_paragraph(h, "cpu")  # no pace to time a cycle at
 
 
 def test_low_t_is_named_only_when_the_trajectory_reaches_it():

@@ -68,3 +68,37 @@ def test_slurm_executor_path_runs_through_submitit(env, tmp_path):
                        slurm_params={"timeout_min": 10})
     assert [r["size"] for r in res] == [20] and res[0]["pos_mm"] > 0
     assert (sa.cell_dir(todo[0]) / "result.json").exists()
+
+
+def test_section_results_checks_every_parameter_first():
+    with pytest.raises(ValueError, match="robot must be one of"):
+        sa.section_results("kuka", "cpu")
+    with pytest.raises(ValueError, match="preset"):
+        sa.section_results("ur5", "huge")
+    with pytest.raises(ValueError, match="rerun must be True or False, got 'yes'"):
+        sa.section_results("ur5", "cpu", rerun="yes")
+    for jobs in (0, True, 1.5):  # checked even where the committed file is read and nothing runs
+        with pytest.raises(ValueError, match="jobs must be a positive integer"):
+            sa.section_results("ur5", "cpu", jobs=jobs)
+
+
+def test_section_results_read_the_stored_file_as_it_is(monkeypatch):
+    from ikgeo.paths import REPO
+
+    monkeypatch.setenv("IKGEO_RESULTS", str(REPO / "results"))
+    path = REPO / "results" / "cpu" / "panda" / "size_ablation.json"
+    before = path.read_bytes()
+    assert sa.section_results("panda", "cpu") == json.loads(before)
+    assert path.read_bytes() == before
+
+
+def test_section_results_run_and_collect_the_missing_cells(env):
+    from ikgeo.paths import results_dir
+
+    path = results_dir("smoke", "ur5") / "size_ablation.json"
+    path.unlink(missing_ok=True)
+    res = sa.section_results("ur5", "smoke", jobs=1)  # no file: the sweep runs (cached cells are read back)
+    assert json.loads(path.read_text()) == res and res["params"]["preset"] == "smoke"
+    path.write_text(json.dumps({"params": {}, "families": {}}))
+    assert sa.section_results("ur5", "smoke") == {"params": {}, "families": {}}  # a stored file is read, not rerun
+    assert sa.section_results("ur5", "smoke", rerun=True, jobs=1) == res  # rerun collects again

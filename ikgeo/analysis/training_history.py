@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import subprocess
 import warnings
 from dataclasses import dataclass
@@ -71,7 +70,7 @@ from ikgeo.code_keys import CodeTrace, current_fingerprints, fingerprint_of, mis
 from ikgeo.constraints import FAMILY_NAMES
 from ikgeo.data import DATA_VERSION
 from ikgeo.diffusion import evaluate, load_model
-from ikgeo.paths import cache_dir, read_results, results_dir, run_dir, write_json, write_results
+from ikgeo.paths import atomic_write, cache_dir, read_results, results_dir, run_dir, write_json, write_results
 from ikgeo.presets import get_preset
 from ikgeo.robots import load_robot
 
@@ -141,9 +140,7 @@ def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) 
             if hashlib.sha256(blob).hexdigest() != meta["ema_sha256"]:
                 raise RuntimeError(f"ema.pt of commit {commit[:10]} does not match the sha256 in its meta.json")
             path.parent.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")  # two processes may extract the same one
-            tmp.write_bytes(blob)
-            os.replace(tmp, path)
+            atomic_write(path, lambda tmp, blob=blob: tmp.write_bytes(blob))  # unique temporaries: two processes may extract the same one
         found[step] = Checkpoint(step, commit, path, meta["ema_sha256"], meta.get("wall_seconds"))
     return [found[s] for s in sorted(found)]
 

@@ -4,8 +4,7 @@ the undertrained models, all from one robot's ``size_ablation.json`` (:mod:`ikge
 
 from __future__ import annotations
 
-from ikgeo.analysis.size_ablation import (UNDERTRAINED_RATIO, findings, random_rotation_median_deg,
-                                          undertrained)
+from ikgeo.analysis.size_ablation import UNDERTRAINED_RATIO, findings, random_rotation_median_deg, undertrained
 from ikgeo.constraints import CONDITION_DIM, FAMILIES
 from ikgeo.diffusion import Denoiser, ModelConfig
 from ikgeo.paths import read_results

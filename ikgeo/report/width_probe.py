@@ -163,7 +163,7 @@ def _count(xs: list) -> str:
 
 def _work_verdict(share: float) -> str:
     """What the share of errors below the narrower run at the same work says about width per unit of work."""
-    if share > 0.9:
+    if share > 2 / 3:
         return "On these errors width buys more per unit of work as well as per step. "
     if share < 1 / 3:
         return "On these errors width buys more per step, but not per unit of work. "
