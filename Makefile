@@ -6,7 +6,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: test book bench check-book clean
+.PHONY: test lint book bench check-book clean
 
 $(STAMP): requirements.txt pyproject.toml package.json package-lock.json
 	$(PYTHON) -m venv $(VENV)
@@ -25,7 +25,12 @@ $(CHROMIUM):
 # `ikgeo run` executes the book's pages; each test module stays on one worker, but the committed pages'
 # nbval checks are spread one by one (tests/conftest.py)
 TEST_WORKERS ?= auto
-test: $(STAMP) $(CHROMIUM)
+# the linter and the formatter, on the whole tree (pyproject.toml [tool.ruff])
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+
+test: $(STAMP) $(CHROMIUM) lint
 	OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 book: $(STAMP)

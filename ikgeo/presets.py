@@ -61,29 +61,22 @@ SMOKE_DATA = DataPreset(
 SMOKE_MODEL = ModelConfig(width=32, depth=2, expansion=2, emb=32)
 SMOKE_TRAIN = TrainConfig(steps=40, batch=64, lr=1e-3, ema_warmup=10, checkpoint_every=20, log_every=10)
 
-# cpu: chosen by measurement on the 2-core development machine (see models/README.md)
+# cpu: the network the 2-core machine trains in a day and still recovers the paper's findings (models/README.md)
 CPU_MODEL = ModelConfig(width=256, depth=4, expansion=2, emb=256)
-# Seven cosine cycles: 60k steps from lr 1e-3, then warm restarts at 3e-4 (40k steps),
-# 2e-4 (60k steps), 1e-4 (40k steps) three times, and a last one at 1e-4 over 20k steps.
-# The held-out errors of the orientation families stopped falling once a cycle's lr
-# dropped low and fell again after each restart (models/README.md). The last cycle draws
-# half of each batch's noise levels from t < 30 (``low_t``): the ID study reads the score at
-# t = 15, and the probe in models/probes/low-t/ measured this cycle against a uniform one.
-# Each earlier cycle is exactly the schedule the committed checkpoint was trained under, so
-# each new cycle continued the previous checkpoint rather than retraining.
+# Seven cosine cycles: 60k steps from lr 1e-3, then warm restarts at 3e-4 (40k steps), 2e-4 (60k steps), 1e-4
+# (40k steps) three times, and a last one at 1e-4 over 20k steps: the orientation families' held-out errors stall
+# once a cycle's lr is low and fall again after a restart. The last cycle draws half of each batch's noise levels
+# from t < 30 (``low_t``), where the ID study reads the score (t = 15). Each cycle's schedule up to its end equals
+# the whole schedule's, so a run is extended by continuing its last checkpoint (models/README.md).
 CPU_TRAIN = TrainConfig(steps=300_000, batch=512, lr=1e-3, lr_schedule="cosine", lr_warmup=1_000, lr_final_frac=0.05,
                         checkpoint_every=2_000, log_every=100, eval_every=10_000,
                         restarts=((60_000, 3e-4), (100_000, 2e-4), (160_000, 1e-4), (200_000, 1e-4), (240_000, 1e-4),
                                   (280_000, 1e-4)),
                         low_t=(280_000, 30, 0.5))
 
-# The Franka's cpu run is 384 wide (4.16M parameters) and trains the whole schedule, 300,000 steps, like the UR5's.
-# It was trained as the width probe below; at 160k its held-out and paper-reported errors were all lower than the
-# 256-wide run's at 300k, and Score-SVD† read n − k on all seven Franka conditions, where the 256-wide run
-# read 4 against 3 on Line + Orientation from 240k on (results/cpu/panda/width_probe.json, models/README.md).
-# Promoted at 160k, then continued one cycle at a time; each cycle end was kept only if it was below the one
-# before on most held-out errors in eval.csv: 200k on all ten, 240k and 280k on nine of the ten, 300k (the
-# low-noise cycle) on nine against 280k and on all ten against 240k.
+# The Franka's cpu run is 384 wide (4.16M parameters) and trains the whole schedule, like the UR5's: at the
+# 256-wide size its Score-SVD† misses n − k on Line + Orientation, at 384 it does not, and every held-out error is
+# lower (results/cpu/panda/width_probe.json, models/README.md).
 CPU_WIDE_MODEL = ModelConfig(width=384, depth=4, expansion=2, emb=384)
 CPU_PANDA_RUN = RobotRun(model=CPU_WIDE_MODEL, steps=300_000)
 CPU_ROBOT_RUNS = (("panda", CPU_PANDA_RUN),)
@@ -100,13 +93,9 @@ PRESETS: dict[str, Preset] = {
 }
 
 
-# paper: N from 500 to 40,000 (the intermediate grid points are not stated; ours are
-# log-spaced), the joint model's architecture and optimisation (Appendix app:samples).
-# cpu: sized to the 60-minute budget on the 2-core machine (two cells at a time, one
-# thread each; measured ≈ 17 ms per step for this model at batch 256): 3 sizes × 7 families
-# × 2 robots = 42 cells of 8,000 steps. A probe at 10,000 steps reached 7 mm on UR5 Plane
-# (N = 2,000) but still 51 mm / 34° on Franka Line+Orientation (N = 40,000): the
-# orientation families are limited by optimisation at this budget, not only by data.
+# paper: N from 500 to 40,000 (the intermediate grid points are not stated; ours are log-spaced), the joint
+# model's architecture and optimisation (Appendix app:samples). cpu: 3 sizes × 7 families × 2 robots = 42 cells of
+# 8,000 steps of a 128-wide network, a sweep of about an hour on 2 cores (benchmarks/README.md).
 ABLATIONS: dict[str, AblationSettings] = {
     "smoke": AblationSettings(sizes=(20, 60), model=SMOKE_MODEL, train=SMOKE_TRAIN, samples_per_target=2),
     "cpu": AblationSettings(sizes=(500, 4_500, 40_000), model=ModelConfig(width=128, depth=3, expansion=2, emb=128),
@@ -118,12 +107,7 @@ ABLATIONS: dict[str, AblationSettings] = {
 }
 
 
-# cpu: 384 wide (4.16M parameters against 1.85M), the widest size that trains the 60,000 steps of the first
-# cycle within a session on this machine: 12.7 bare steps/s with two torch threads, 7.1 with one (256 wide:
-# 23.4 and 13.2; measured in one process, models/README.md). Trained to the first cycle end, 60,000 steps, then
-# through the second to 100,000, where its training work (parameters × steps) is 93 % of the run's at 240,000,
-# then through the third to 160,000 (120 % of the run's work at its last step, 300,000), and, as the Franka's run,
-# through the fourth to 200,000 and the fifth to 240,000.
+# cpu: the 384-wide network trained on the cpu schedule beside the 256-wide run; it became the Franka's run.
 WIDTH_PROBES: dict[str, WidthProbe] = {
     "smoke": WidthProbe(model=ModelConfig(width=48, depth=2, expansion=2, emb=48), steps=SMOKE_TRAIN.steps),
     "cpu": WidthProbe(model=CPU_PANDA_RUN.model, steps=CPU_PANDA_RUN.steps),  # promoted: the Franka's run

@@ -1,12 +1,15 @@
-"""The dataset report (``ikgeo.analysis.data_study``): its checks can fail, and the `paper` preset's
+"""The dataset report (``ikgeo.analysis.data_study``): its checks can fail, the page's study checks its parameters
+before it builds or writes anything, and the `paper` preset's
 settings equal the paper's Table tab:training-hparams."""
+
+import json
 
 import numpy as np
 import pytest
 
 import ikgeo
 from ikgeo import data
-from ikgeo.analysis.data_study import summarize, training_settings, worst_errors
+from ikgeo.analysis.data_study import flange_radius_height, run_data_study, summarize, training_settings, worst_errors
 
 
 @pytest.fixture(scope="module")
@@ -56,3 +59,34 @@ def test_paper_preset_has_the_papers_training_settings():
     low_t = ikgeo.get_preset("cpu").train.low_t
     t_row = next(v for k, v in cpu.items() if k.startswith("training noise levels"))
     assert t_row.startswith("uniform on {0…99}") and ((low_t is None) == ("probability" not in t_row))
+
+
+def test_flange_radius_height_draws_training_configurations(smoke_train):
+    r, z = flange_radius_height("panda", smoke_train, 40, seed=3)
+    assert r.shape == z.shape == (40,) and (r >= 0).all()
+    again = flange_radius_height("panda", smoke_train, 40, seed=3)
+    assert np.array_equal(r, again[0]) and np.array_equal(z, again[1])  # the seed fixes the draw
+    p, _ = ikgeo.load_robot("panda").fk(smoke_train.q)
+    r_all, z_all = flange_radius_height("panda", smoke_train, 10 * len(smoke_train.q), seed=3)  # more than there are
+    assert np.allclose(np.sort(r_all), np.sort(np.hypot(p[:, 0], p[:, 1]))) and np.allclose(np.sort(z_all),
+                                                                                          np.sort(p[:, 2]))
+    with pytest.raises(ValueError, match="flange_samples must be a positive integer, got 0"):
+        flange_radius_height("panda", smoke_train, 0, seed=3)
+
+
+def test_run_data_study_checks_its_parameters_then_writes_the_report(tmp_path, monkeypatch):
+    monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
+    monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "cache"))
+    out = tmp_path / "results" / "smoke" / "ur5" / "dataset.json"
+    with pytest.raises(ValueError, match="seed must be an integer or None, got 1.5"):
+        run_data_study("ur5", "smoke", seed=1.5, progress=False)
+    with pytest.raises(ValueError, match="flange_samples must be a positive integer, got True"):
+        run_data_study("ur5", "smoke", flange_samples=True, progress=False)
+    with pytest.raises(ValueError, match="rank_samples must be a positive integer"):
+        run_data_study("ur5", "smoke", rank_samples=0, progress=False)
+    assert not out.exists()  # a failed run writes nothing
+    report, r, z = run_data_study("ur5", "smoke", rank_samples=2, flange_samples=30, write=False, progress=False)
+    assert not out.exists() and report["seed"] == ikgeo.get_preset("smoke").seed and r.shape == z.shape == (30,)
+    assert set(report["families"]["se3"]) >= {"train", "eval", "rank_id"}
+    again, _, _ = run_data_study("ur5", "smoke", rank_samples=2, flange_samples=30, progress=False)
+    assert out.read_text() == json.dumps(report, indent=2) + "\n" and again == report

@@ -18,7 +18,8 @@ def test_dataset_overview_draws_counts_per_target_and_the_flange_histogram():
     flange_r, flange_z = rng.uniform(0.2, 0.7, 400), rng.uniform(-0.1, 0.8, 400)
     fig = plots.dataset_overview(result, flange_r, flange_z)
     try:
-        counts, flange = fig.axes[:2]
+        assert len(fig.axes) == 2
+        counts, flange = fig.axes
         assert counts.get_xlabel() == "configurations per target" and "solutions kept per target" in counts.get_title()
         assert flange.get_xlabel() == "flange radius r [m]" and flange.get_ylabel() == "flange height z [m]"
         assert [t.get_text() for t in counts.get_yticklabels()][0] == "Plane"

@@ -215,8 +215,8 @@ def stored_results_file(robot: str, preset: str, ck: Checkpoint, seed: int = 0,
                         study_parameters: dict | None = None) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
     are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
-    fresh clone does not measure the earlier checkpoints again (≈ 30 min each at ``cpu``, 51 min for the width
-    probe's); any other study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<hash>.json``
+    fresh clone does not measure the earlier checkpoints again (tens of minutes each at ``cpu``); any other
+    study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<hash>.json``
     (the hash of the checkpoint's sha256, the seed and the parameters)."""
 
     if seed == 0 and not study_parameters:
@@ -302,7 +302,7 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
             records = {k: _current_code(robot.name, preset.name, k, current) for k in STUDIES if k not in kept}
             if reused is not None and all(records.values()):  # kept below, so that an extended run skips this step
                 res, code = {**reused, **res}, {**records, **code}
-        for name in [name for name in STUDIES if name not in res]:  # ≈ 30 min at cpu for all three: say which runs
+        for name in [name for name in STUDIES if name not in res]:  # tens of minutes at cpu: say which study runs
             bar.set_postfix_str(f"step {ck.step}: {name.replace('_', ' ')}")
             with CodeTrace() as trace:
                 if name == "samples":
