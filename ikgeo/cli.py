@@ -31,14 +31,23 @@ class CommandError(Exception):
     """A mistake in a command's arguments that argparse cannot see (malformed JSON, conflicting values)."""
 
 
-def _seed(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
-    return value
+def _integer_at_least(low: int, what: str):
+    """An argparse type: an integer ≥ ``low``, else one line naming what was expected."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a {what} integer, got {text!r}") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"expected a {what} integer, got {value}")
+        return value
+
+    return parse
+
+
+_seed = _integer_at_least(0, "non-negative")
+_positive_int = _integer_at_least(1, "positive")
 
 
 def _add_robot(p: argparse.ArgumentParser, allow_all: bool = True, help: str = "which robot") -> None:
@@ -219,16 +228,6 @@ def _ablation(args) -> int:
             sa.collect(r, args.preset)
             print(f"written {results_dir(args.preset, r) / 'size_ablation.json'}")
     return 0
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
-    return value
 
 
 def _run(args) -> int:

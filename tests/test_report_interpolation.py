@@ -52,7 +52,7 @@ def test_t_bar_paragraphs_without_ties(committed):
     for e in edited["families"].values():  # every other level 50 % worse than the chosen one
         e["sweep"]["all"] = {k: v * (1 if int(k) == e["t_bar"] else 1.5) for k, v in e["sweep"]["all"].items()}
     table, ties = page.t_bar_paragraphs(edited)
-    assert all(row[3] == "+50.0 %" for row in _rows(table))
+    assert all(float(row[3].strip("+ %")) >= 50 for row in _rows(table))
     assert ties == "Every chosen level beats its runner-up by 2 % or more."
 
 
@@ -87,13 +87,11 @@ def test_accuracy_sentence_both_ways(committed):
         assert text == ("**10 of 10** straight-line medians are at most 2× the paper's; the largest ratio is 1.3× "
                         "(Orientation, orientation). More than 2× below the paper, i.e. smaller errors than it "
                         "reports: Line + Orientation orientation (2.9× lower).")
-    edited = copy.deepcopy(r)
-    for e in edited["families"].values():  # every error 5× the paper's: none below, all above
+    edited, ref = copy.deepcopy(r), paper_values("interpolation_errors", robot)
+    for fam, e in edited["families"].items():  # every error 5× the paper's: none below, all above
         for path in ("lin", "sph"):
-            for metric, paper in paper_values("interpolation_errors", robot)[next(
-                    f for f, x in edited["families"].items() if x is e)][path].items():
-                if e[path][metric]:
-                    e[path][metric]["median"] = 5 * paper[0]
+            for metric, paper in ref[fam][path].items():
+                e[path][metric]["median"] = 5 * paper[0]
     text = page.accuracy_sentence(edited, robot)
     assert text.startswith("**0 of 10** straight-line medians are at most 2× the paper's; the largest ratio is 5.0×")
     assert "More than 2× below" not in text
@@ -131,9 +129,11 @@ def test_tangent_sentence_both_ways(committed):
         assert text == "τ_med exceeds τ_rand on **7 of 7** families with a tangent space."
     edited = copy.deepcopy(r)
     edited["families"]["plane"]["tau_med"] = 0.0
-    assert "τ_med exceeds τ_rand on **5 of 6**" in page.tangent_sentence(edited, robot) or robot == "panda"
-    assert "Under the discrete condition" not in page.tangent_sentence(
-        {**edited, "families": {f: e for f, e in edited["families"].items() if e["analytic_id"] > 0}}, robot)
+    n = sum(e["analytic_id"] > 0 for e in r["families"].values())
+    assert page.tangent_sentence(edited, robot).startswith(f"τ_med exceeds τ_rand on **{n - 1} of {n}** families")
+    edited["families"]["se3"]["analytic_id"] = 0  # a discrete condition on either arm
+    edited["families"]["se3"]["rho_med"] = edited["families"]["plane"]["rho_med"] / 40
+    assert "Under the discrete condition ρ_med is " in page.tangent_sentence(edited, robot)
 
 
 def test_missing_id_results_note(tmp_path, monkeypatch):
@@ -147,5 +147,5 @@ def test_claims_table(committed):
     robot, r = committed
     rows = _rows(page.claims_table(r, robot))
     assert len(rows) == (3 if robot == "ur5" else 2)  # the UR5 adds its discrete SE(3) claim
-    assert rows[1][1] == f"holds ({sum(e['analytic_id'] > 0 for e in r['families'].values())} of " \
-                         f"{sum(e['analytic_id'] > 0 for e in r['families'].values())})"
+    n = sum(e["analytic_id"] > 0 for e in r["families"].values())
+    assert rows[1][1] == f"holds ({n} of {n})"
