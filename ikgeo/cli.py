@@ -1,4 +1,4 @@
-"""Command line: ``python -m ikgeo {families,data,train,samples,history,width-probe,ablation,run,book} ...`` (see ``--help`` of each)."""
+"""Command line: ``python -m ikgeo {families,data,train,samples,history,ablation,run,book} ...`` (see ``--help`` of each)."""
 
 from __future__ import annotations
 
@@ -9,13 +9,12 @@ from ikgeo import book, data
 from ikgeo.analysis import size_ablation as sa
 from ikgeo.analysis.data_study import summarize
 from ikgeo.analysis.training_history import run_history_study
-from ikgeo.analysis.width_probe import probe_dir, run_width_probe, train_probe
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES, Constraint
 from ikgeo.diffusion import load_model
 from ikgeo.diffusion.evaluate import samples_report
 from ikgeo.diffusion.train import train
 from ikgeo.paths import results_dir, write_json
-from ikgeo.presets import PRESETS, WIDTH_PROBES, get_preset
+from ikgeo.presets import PRESETS, get_preset
 from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
 
 
@@ -167,31 +166,6 @@ def write_samples(robot: str, preset, samples_per_target: int = 10, seed: int = 
     return report, out
 
 
-def _width_probe(args) -> int:
-    """Train (or continue) the width probe of one robot, measure it and write width_probe.json."""
-    import json
-
-    import torch
-
-
-    if args.threads:
-        torch.set_num_threads(args.threads)
-    meta = probe_dir(args.robot, args.preset) / "meta.json"
-    if not meta.exists() or json.loads(meta.read_text())["steps"] < WIDTH_PROBES[args.preset].steps:
-        train_probe(args.robot, args.preset, device=args.device, progress=not args.quiet)
-    res = run_width_probe(args.robot, args.preset, progress=not args.quiet)
-    p = res["params"]
-    held = lambda vs: f"{sum(bool(v['holds']) for v in vs)}/{len(vs)}"
-    print(f"{args.robot}: claims holding, {p['base_parameters'] / 1e6:.2f}M-parameter run at steps "
-          + ", ".join(f"{s:,}" for s in p["base_steps"]) + ": "
-          + " → ".join(held(vs) for vs in res["verdicts"]["base"])
-          + f"; {p['probe_parameters'] / 1e6:.2f}M-parameter probe at steps "
-          + ", ".join(f"{s:,}" for s in p["probe_steps"]) + ": "
-          + " → ".join(held(vs) for vs in res["verdicts"]["probe"]))
-    print(f"written {results_dir(args.preset, args.robot) / 'width_probe.json'}")
-    return 0
-
-
 def _history(args) -> int:
     """Measure every committed checkpoint of the preset's run and write training_history.json per robot."""
     for name in _robots(args.robot):
@@ -323,25 +297,6 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also recompute the final checkpoint instead of reading the results pages' files")
     hi.add_argument("--quiet", action="store_true", help="no progress bar")
     hi.set_defaults(func=_history)
-    wp = sub.add_parser(
-        "width-probe", help="train a wider network through the first cosine cycles and measure it beside the run",
-        description="Train the preset's wider probe network (ikgeo.presets.WIDTH_PROBES) on the robot's training "
-                    "set up to the probe's cycle end of the preset's schedule (same learning rate at every step), "
-                    "into models/<robot>-<preset>-w<width>/ (resumed when interrupted, skipped when finished), then "
-                    "measure it at each of its cycle ends (the current checkpoint and those committed before it) as "
-                    "the history pages measure each checkpoint (same seed and study parameters) and set it beside "
-                    "the run of the preset's own network, models/<robot>-<preset>/ (run `history` first). Where the "
-                    "probe became the robot's run (the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS) it is trained "
-                    "with `train`, and this sets it beside the run it replaced. Writes "
-                    "results/<preset>/<robot>/width_probe.json. At cpu: a 4.16M-parameter network, about 85 minutes "
-                    "on two threads for the first 60,000 steps, 52 for the next 40,000 and 147 for the 60,000 after "
-                    "that (a slower machine), then 10 to 24 minutes to measure each new cycle end.")
-    _add_robot(wp, allow_all=False)
-    _add_preset(wp, "whose probe", choices=sorted(WIDTH_PROBES))
-    wp.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
-    wp.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads (default: torch's)")
-    wp.add_argument("--quiet", action="store_true", help="no progress bars")
-    wp.set_defaults(func=_width_probe)
     ab = sub.add_parser(
         "ablation", help="training-set-size ablation: per-family models against N (cached, resumable)",
         description="Train one per-family model for every (robot, family, N) cell of the preset's N grid on N "

@@ -222,7 +222,7 @@ class AblationSettings:
 @dataclass(frozen=True)
 class WidthProbe:
     """A wider network trained through the first cosine cycles of the preset's schedule and measured like the
-    preset's own run (:mod:`ikgeo.analysis.width_probe`): does width buy more per step, or per unit of training
+    preset's own run (``models/probes/width/probe.py``): does width buy more per step, or per unit of training
     work, than the preset's network?
 
     ``model``: the wider denoiser; ``steps``: training steps, a cycle end of the preset's schedule (so every

@@ -28,7 +28,6 @@ def no_studies(monkeypatch):
     """Record the calls of the two studies instead of running them (each would take hours at cpu)."""
     calls = []
     monkeypatch.setattr(th, "run_history_study", lambda *a, **k: calls.append(("history", a, k)) or {"ran": True})
-    monkeypatch.setattr(wp, "run_width_probe", lambda *a, **k: calls.append(("probe", a, k)) or {"ran": True})
     return calls
 
 
@@ -208,15 +207,15 @@ def test_the_committed_probe_is_fresh_and_read(no_studies):
     other = history("panda")
     other["params"]["study_parameters"] = {"intrinsic_dim": {"t": 25}}
     assert not wp.probe_is_fresh(probe(), "panda", "cpu", 0, other)
-    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=0, rerun=False) == PROBE
-    assert wp.width_probe_result("ur5", "cpu", history("ur5"), seed=0, rerun=False) is None  # no UR5 probe
+    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=0) == PROBE
+    assert wp.width_probe_result("ur5", "cpu", history("ur5"), seed=0) is None  # no UR5 probe
     assert not no_studies
 
 
-def test_a_finished_probe_is_measured_again_when_stale_or_rerun(no_studies):
-    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=0, rerun=True) == {"ran": True}
-    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=1, rerun=False) == {"ran": True}
-    assert no_studies == [("probe", ("panda", "cpu"), {"progress": False})] * 2
+def test_a_stale_probe_is_not_shown(no_studies):
+    """A kept probe measured at another seed is not this page's (the probe script measures it again)."""
+    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=1) is None
+    assert not no_studies
 
 
 def test_an_unfinished_probe_is_not_shown(no_studies, tmp_path, monkeypatch):
@@ -228,15 +227,15 @@ def test_an_unfinished_probe_is_not_shown(no_studies, tmp_path, monkeypatch):
     meta["steps"] = 200_000
     meta_file.write_text(json.dumps(meta))
     monkeypatch.setenv("IKGEO_MODELS", str(tmp_path))
-    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=1, rerun=True) is None
+    assert wp.width_probe_result("panda", "cpu", history("panda"), seed=1) is None
     assert not no_studies
 
 
 def test_absent_probe_notes():
     assert wp.absent_probe_notes(probe(), "panda", "cpu") == []
     assert wp.absent_probe_notes(None, "ur5", "cpu") == [
-        "No finished wider network of the UR5 is measured at this preset; `python -m ikgeo width-probe --robot ur5 "
-        "--preset cpu` trains and measures one (384 wide, 300,000 steps)."]
+        "No finished wider network of the UR5 is measured at this preset; `python models/probes/width/probe.py --robot "
+        "ur5 --preset cpu` trains and measures one (384 wide, 300,000 steps)."]
     assert wp.absent_probe_notes(None, "ur5", "paper") == [
         "No finished wider network of the UR5 is measured at this preset (the paper preset has none)."]
 

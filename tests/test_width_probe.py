@@ -1,19 +1,22 @@
 """The width probe: a wider network on the preset's schedule up to a cycle end, measured like the run's history."""
 
+import importlib.util
 import json
 import subprocess
 
 import pytest
 
 from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
-from ikgeo.analysis.width_probe import (
-    at_work,
-    probe_dir,
-    probe_train_config,
-    run_width_probe,
-    train_probe,
-)
+from ikgeo.paths import REPO
 from ikgeo.presets import WIDTH_PROBES, get_preset
+from ikgeo.report.width_probe import at_work, base_dir, is_robot_run, probe_dir
+
+# the probe is a finished experiment: its code lives beside its notes, models/probes/width/
+_spec = importlib.util.spec_from_file_location("width_probe_script", REPO / "models" / "probes" / "width" / "probe.py")
+probe_script = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(probe_script)
+probe_train_config, run_width_probe, train_probe = (probe_script.probe_train_config, probe_script.run_width_probe,
+                                                    probe_script.train_probe)
 
 FAST = {"intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep": (10, 30)},
         "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)}}
@@ -48,7 +51,7 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     _git(tmp_path, "add", "models")
     _git(tmp_path, "commit", "-q", "-m", "base run")
     run_history_study("ur5", "smoke", study_parameters=FAST, progress=False)
-    with pytest.raises(FileNotFoundError, match="python -m ikgeo width-probe --robot ur5 --preset smoke"):
+    with pytest.raises(FileNotFoundError, match="python models/probes/width/probe.py --robot ur5 --preset smoke"):
         run_width_probe("ur5", "smoke", progress=False)
     run = train_probe("ur5", "smoke", device="cpu", steps=20, progress=False)
     assert run == probe_dir("ur5", "smoke") == tmp_path / "models" / "ur5-smoke-w48"
@@ -94,7 +97,6 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     import dataclasses
 
     from ikgeo import load_model
-    from ikgeo.analysis.width_probe import base_dir, is_robot_run
     from ikgeo.paths import run_dir
     from ikgeo.presets import PRESETS, SMOKE_TRAIN, RobotRun
 
@@ -116,14 +118,12 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     assert promoted["params"]["base_steps"] == [40] and promoted["params"]["probe_steps"] == [20, 40]
 
 
-def test_width_probe_cli_help_and_bad_robot(capsys):
-    from ikgeo.cli import main
-
+def test_width_probe_script_help_and_bad_robot(capsys):
     with pytest.raises(SystemExit):
-        main(["width-probe", "--help"])
-    assert "width_probe.json" in capsys.readouterr().out
+        probe_script.main(["--help"])
+    assert "wider" in capsys.readouterr().out
     with pytest.raises(SystemExit):
-        main(["width-probe", "--robot", "kuka"])
+        probe_script.main(["--robot", "kuka"])
     assert "invalid choice: 'kuka'" in capsys.readouterr().err
 
 

@@ -1,25 +1,65 @@
 """What the training-history page says about the wider network (:data:`ikgeo.presets.WIDTH_PROBES`): whether a
 measured probe matches the runs and the history's parameters, the table of its errors beside the narrower run's,
 and the paragraph comparing the two per step and per unit of training work, as Markdown computed from
-``results/<preset>/<robot>/width_probe.json`` (:mod:`ikgeo.analysis.width_probe`)."""
+``results/<preset>/<robot>/width_probe.json`` (written by ``models/probes/width/probe.py``)."""
 
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 
 from ikgeo.analysis.scorecard import FACTOR
-from ikgeo.analysis.width_probe import at_work, base_dir, is_robot_run, probe_dir, run_width_probe
 from ikgeo.constraints import FAMILIES
-from ikgeo.paths import read_results
-from ikgeo.presets import WIDTH_PROBES
+from ikgeo.paths import model_dir, read_results, run_dir
+from ikgeo.presets import WIDTH_PROBES, get_preset
 from ikgeo.report._format import markdown_table
 from ikgeo.report.training_history import METRIC_NAMES
 from ikgeo.robots import ROBOTS
 
-__all__ = ["absent_probe_notes", "probe_is_fresh", "probe_outputs", "probe_paragraph", "probe_table",
-           "width_probe_result"]
+__all__ = ["PROBE_SCRIPT", "absent_probe_notes", "at_work", "base_dir", "is_robot_run", "probe_dir", "probe_is_fresh",
+           "probe_settings",
+           "probe_outputs", "probe_paragraph", "probe_table", "width_probe_result"]
+
+# trains and measures the probe (models/probes/width/README.md); the page reads what it wrote
+PROBE_SCRIPT = "python models/probes/width/probe.py"
+
+
+def probe_settings(preset):
+    """The :class:`ikgeo.config.WidthProbe` of the resolved ``preset``; ValueError naming the presets that have one."""
+    if preset.name not in WIDTH_PROBES:
+        raise ValueError(f"preset must be one with a width probe: {sorted(WIDTH_PROBES)}, got {preset.name!r}")
+    return WIDTH_PROBES[preset.name]
+
+
+def at_work(work: float, base_compute, values, log_values: bool = True) -> float:
+    """The run's ``values`` (one per checkpoint, at training work ``base_compute``) read off at training work
+    ``work``: interpolated in log(work), and in log(value) too when ``log_values`` (error ratios; counts: False)."""
+    x = np.log(np.asarray(base_compute, dtype=float))
+    y = np.asarray(values, dtype=float)
+    out = np.interp(np.log(work), x, np.log(y) if log_values else y)
+    return float(np.exp(out) if log_values else out)
+
+
+def probe_dir(robot: str, preset="cpu") -> Path:
+    """``models/<robot>-<preset>-w<width>/`` (or under ``$IKGEO_MODELS``): the probe's run directory."""
+    preset = get_preset(preset)
+    return model_dir(robot, f"{preset.name}-w{probe_settings(preset).model.width}")
+
+
+def base_dir(robot: str, preset="cpu") -> Path:
+    """``models/<robot>-<preset>/`` (or under ``$IKGEO_MODELS``): the run of the preset's own network, the probe's
+    base (for most robots the robot's run; not for one whose :class:`ikgeo.presets.RobotRun` is the probe)."""
+
+    return model_dir(robot, get_preset(preset).name)
+
+
+def is_robot_run(robot: str, preset="cpu") -> bool:
+    """Whether the probe of ``robot`` at ``preset`` is that robot's run (its folder is the run's folder)."""
+    preset = get_preset(preset)
+    return probe_dir(robot, preset) == run_dir(robot, preset)
+
 
 
 def _meta(folder) -> dict | None:
@@ -40,18 +80,11 @@ def probe_is_fresh(probe: dict | None, robot: str, preset: str, seed: int, histo
             == (base_meta.get("ema_sha256"), probe_meta["ema_sha256"], seed, history["params"]["study_parameters"]))
 
 
-def width_probe_result(robot: str, preset: str, history: dict, *, seed: int, rerun: bool) -> dict | None:
-    """The page's ``width_probe.json``: the kept one when :func:`probe_is_fresh` and ``rerun`` is False; measured
-    again (:func:`run_width_probe`) when the probe has finished training and the kept one is stale or ``rerun``;
-    None when there is no finished probe and no fresh kept result (another run, other parameters, a probe not yet
-    finished, or a preset without one)."""
+def width_probe_result(robot: str, preset: str, history: dict, *, seed: int) -> dict | None:
+    """The page's ``width_probe.json``: the kept one when :func:`probe_is_fresh`, else None (no probe at this preset,
+    or one measured on other checkpoints or parameters: :data:`PROBE_SCRIPT` measures it again)."""
     probe = read_results(preset, robot, "width_probe")
-    fresh = probe_is_fresh(probe, robot, preset, seed, history)
-    probe_meta = _meta(probe_dir(robot, preset)) if preset in WIDTH_PROBES else None
-    finished = probe_meta is not None and probe_meta["steps"] == WIDTH_PROBES[preset].steps
-    if finished and (rerun or not fresh):
-        return run_width_probe(robot, preset, progress=False)
-    return probe if fresh else None
+    return probe if probe_is_fresh(probe, robot, preset, seed, history) else None
 
 
 def absent_probe_notes(probe: dict | None, robot: str, preset: str) -> list[str]:
@@ -61,7 +94,7 @@ def absent_probe_notes(probe: dict | None, robot: str, preset: str) -> list[str]
         return []
     label = ROBOTS[robot].label
     if preset in WIDTH_PROBES:
-        how = (f"; `python -m ikgeo width-probe --robot {robot} --preset {preset}` trains and measures one "
+        how = (f"; `{PROBE_SCRIPT} --robot {robot} --preset {preset}` trains and measures one "
                f"({WIDTH_PROBES[preset].model.width} wide, {WIDTH_PROBES[preset].steps:,} steps).")
     else:
         how = f" (the {preset} preset has none)."

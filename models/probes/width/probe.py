@@ -32,54 +32,18 @@ Keys:
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
 from dataclasses import asdict
 from pathlib import Path
 
-import numpy as np
-
 from ikgeo.analysis.training_history import committed_checkpoints, run_history_study
 from ikgeo.diffusion.train import train
-from ikgeo.paths import model_dir, read_results, run_dir, write_results
+from ikgeo.paths import read_results, write_results
 from ikgeo.presets import WIDTH_PROBES, get_preset
-from ikgeo.robots import load_robot
-
-__all__ = ["at_work", "base_dir", "is_robot_run", "probe_dir", "probe_train_config", "run_width_probe", "train_probe"]
-
-
-def _probe(preset):
-
-    if preset.name not in WIDTH_PROBES:
-        raise ValueError(f"preset must be one with a width probe: {sorted(WIDTH_PROBES)}, got {preset.name!r}")
-    return WIDTH_PROBES[preset.name]
-
-
-def at_work(work: float, base_compute, values, log_values: bool = True) -> float:
-    """The run's ``values`` (one per checkpoint, at training work ``base_compute``) read off at training work
-    ``work``: interpolated in log(work), and in log(value) too when ``log_values`` (error ratios; counts: False)."""
-    x = np.log(np.asarray(base_compute, dtype=float))
-    y = np.asarray(values, dtype=float)
-    out = np.interp(np.log(work), x, np.log(y) if log_values else y)
-    return float(np.exp(out) if log_values else out)
-
-
-def probe_dir(robot: str, preset="cpu") -> Path:
-    """``models/<robot>-<preset>-w<width>/`` (or under ``$IKGEO_MODELS``): the probe's run directory."""
-    preset = get_preset(preset)
-    return model_dir(robot, f"{preset.name}-w{_probe(preset).model.width}")
-
-
-def base_dir(robot: str, preset="cpu") -> Path:
-    """``models/<robot>-<preset>/`` (or under ``$IKGEO_MODELS``): the run of the preset's own network, the probe's
-    base (for most robots the robot's run; not for one whose :class:`ikgeo.presets.RobotRun` is the probe)."""
-
-    return model_dir(robot, get_preset(preset).name)
-
-
-def is_robot_run(robot: str, preset="cpu") -> bool:
-    """Whether the probe of ``robot`` at ``preset`` is that robot's run (its folder is the run's folder)."""
-    preset = get_preset(preset)
-    return probe_dir(robot, preset) == run_dir(robot, preset)
+from ikgeo.report.width_probe import PROBE_SCRIPT, base_dir, is_robot_run, probe_dir, probe_settings
+from ikgeo.robots import ROBOTS, load_robot
 
 
 def probe_train_config(preset="cpu"):
@@ -87,7 +51,7 @@ def probe_train_config(preset="cpu"):
     rate at every step before that (the cut must fall at a cycle end, else ValueError)."""
 
     preset = get_preset(preset)
-    return preset.train.cut_at(_probe(preset).steps)
+    return preset.train.cut_at(probe_settings(preset).steps)
 
 
 def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto", steps: int | None = None,
@@ -96,7 +60,7 @@ def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto
     the probe's total step count, as in :func:`ikgeo.diffusion.train.train` (default: the probe's ``steps``)."""
 
     preset = get_preset(preset)
-    probe = _probe(preset)
+    probe = probe_settings(preset)
     name = robot if isinstance(robot, str) else robot.name
     if is_robot_run(name, preset):
         raise ValueError(f"the {preset.name} width probe of {name} is that robot's run (ikgeo.presets.RobotRun); "
@@ -111,13 +75,13 @@ def _checkpoints(robot: str, preset):
     run = probe_dir(robot, preset)
     meta_path = run / "meta.json"
     if not meta_path.exists():
-        raise FileNotFoundError(f"no width probe at {run}; train it with: python -m ikgeo width-probe --robot "
+        raise FileNotFoundError(f"no width probe at {run}; train it with: {PROBE_SCRIPT} --robot "
                                 f"{robot} --preset {preset.name}")
     meta = json.loads(meta_path.read_text())
-    if meta["steps"] != _probe(preset).steps:
-        command = "train" if is_robot_run(robot, preset) else "width-probe"
-        raise ValueError(f"the width probe at {run} stopped at step {meta['steps']:,} of {_probe(preset).steps:,}; "
-                         f"continue it with: python -m ikgeo {command} --robot {robot} --preset {preset.name}")
+    if meta["steps"] != probe_settings(preset).steps:
+        command = "python -m ikgeo train" if is_robot_run(robot, preset) else PROBE_SCRIPT
+        raise ValueError(f"the width probe at {run} stopped at step {meta['steps']:,} of {probe_settings(preset).steps:,}; "
+                         f"continue it with: {command} --robot {robot} --preset {preset.name}")
     return committed_checkpoints(robot, preset, folder=run), meta
 
 
@@ -177,3 +141,34 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     if write:
         write_results(preset.name, robot.name, "width_probe", out)
     return out
+
+
+def main(argv=None) -> int:
+    """Train (or continue) the width probe of one robot, measure it and write width_probe.json."""
+    parser = argparse.ArgumentParser(prog=PROBE_SCRIPT, description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robot", choices=list(ROBOTS), required=True, help="which robot")
+    parser.add_argument("--preset", choices=sorted(WIDTH_PROBES), default="cpu", help="whose probe (default: cpu)")
+    parser.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
+    parser.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+    args = parser.parse_args(argv)
+    import torch  # deferred: --help answers without loading torch
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    meta = probe_dir(args.robot, args.preset) / "meta.json"
+    try:
+        if not meta.exists() or json.loads(meta.read_text())["steps"] < WIDTH_PROBES[args.preset].steps:
+            train_probe(args.robot, args.preset, device=args.device, progress=not args.quiet)
+        res = run_width_probe(args.robot, args.preset, progress=not args.quiet)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"{PROBE_SCRIPT}: error: {e}", file=sys.stderr)
+        return 2
+    held = [f"{sum(bool(v['holds']) for v in vs)}/{len(vs)}" for side in ("base", "probe") for vs in res["verdicts"][side]]
+    print(f"{args.robot}: claims holding, run then probe, per checkpoint: " + " → ".join(held))
+    print(f"written {Path('results') / args.preset / args.robot / 'width_probe.json'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
