@@ -1,6 +1,6 @@
 """The dataset report (``ikgeo.analysis.data_study``): its checks can fail, the page's study checks its parameters
-before it builds or writes anything, and the `paper` preset's
-settings equal the paper's Table tab:training-hparams."""
+before it builds or writes anything, and the `paper` preset's settings equal the paper's Table
+tab:training-hparams."""
 
 import json
 

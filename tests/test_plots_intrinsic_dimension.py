@@ -37,7 +37,8 @@ def test_id_bars_draws_the_analytic_id_and_each_estimator(result):
     assert len(bars) == 1 + 4  # analytic n − k and the four default estimators
     assert [b.get_height() for b in bars[0]] == [result["families"][f]["analytic_id"] for f in FAMILY_NAMES]
     assert [b.get_height() for b in bars[1]] == pytest.approx(
-        [result["families"][f]["score_svd_dagger"] for f in FAMILY_NAMES])
+        [result["families"][f]["score_svd_dagger"] for f in FAMILY_NAMES]
+    )
 
 
 def test_id_seed_spread_draws_the_redraws(result):

@@ -84,9 +84,11 @@ def test_accuracy_sentence_both_ways(committed):
     robot, r = committed
     text = page.accuracy_sentence(r, robot)
     if robot == "ur5":
-        assert text == ("**10 of 10** straight-line medians are at most 2× the paper's; the largest ratio is 1.3× "
-                        "(Orientation, orientation). More than 2× below the paper, i.e. smaller errors than it "
-                        "reports: Line + Orientation orientation (2.9× lower).")
+        assert text == (
+            "**10 of 10** straight-line medians are at most 2× the paper's; the largest ratio is 1.3× "
+            "(Orientation, orientation). More than 2× below the paper, i.e. smaller errors than it "
+            "reports: Line + Orientation orientation (2.9× lower)."
+        )
     edited, ref = copy.deepcopy(r), paper_values("interpolation_errors", robot)
     for fam, e in edited["families"].items():  # every error 5× the paper's: none below, all above
         for path in ("lin", "sph"):
@@ -103,7 +105,8 @@ def test_accuracy_sentence_without_paper_errors(committed):
     for e in edited["families"].values():
         e["lin"] = e["sph"] = {"pos_mm": None, "orn_deg": None}
     assert page.accuracy_sentence(edited, robot) == (
-        f"The paper reports no interpolation errors for the {ROBOTS[robot].label}.")
+        f"The paper reports no interpolation errors for the {ROBOTS[robot].label}."
+    )
     assert all(row[2:] == ["–"] * 4 for row in _rows(page.accuracy_table(edited, robot)))
 
 
@@ -122,9 +125,11 @@ def test_tangent_sentence_both_ways(committed):
     robot, r = committed
     text = page.tangent_sentence(r, robot)
     if robot == "ur5":  # SE(3) of a 6-joint arm is discrete
-        assert text == ("τ_med exceeds τ_rand on **6 of 6** families with a tangent space. Under the discrete "
-                        "condition ρ_med is 52.8× below the smallest ρ_med of the other families (the paper reports "
-                        "a gap of more than 10×).")
+        assert text == (
+            "τ_med exceeds τ_rand on **6 of 6** families with a tangent space. Under the discrete "
+            "condition ρ_med is 52.8× below the smallest ρ_med of the other families (the paper reports "
+            "a gap of more than 10×)."
+        )
     else:
         assert text == "τ_med exceeds τ_rand on **7 of 7** families with a tangent space."
     edited = copy.deepcopy(r)
@@ -140,7 +145,10 @@ def test_missing_id_results_note(tmp_path, monkeypatch):
     assert page.missing_id_results("cpu", "ur5") == []  # the committed file exists
     monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path))
     (note,) = page.missing_id_results("cpu", "ur5")
-    assert note == f"*Run the intrinsic-dimension section first: `{tmp_path / 'cpu' / 'ur5' / 'intrinsic_dim.json'}` is missing.*"
+    assert (
+        note
+        == f"*Run the intrinsic-dimension section first: `{tmp_path / 'cpu' / 'ur5' / 'intrinsic_dim.json'}` is missing.*"
+    )
 
 
 def test_claims_table(committed):

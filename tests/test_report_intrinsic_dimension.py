@@ -37,10 +37,14 @@ def test_check_parameters_names_the_bad_one():
 def test_glued_values_come_from_the_file(committed):
     _, r = committed
     values = page.glued_values(r)
-    assert values == {"n_targets": str(r["params"]["targets_per_family"]),
-                      "n_samples": str(r["params"]["samples_per_target"]),
-                      "n_base": str(r["params"]["baseline_samples_per_target"]), "valid_pos": "20", "valid_orn": "5",
-                      "n_draws": str(r["params"]["spread_draws"])}
+    assert values == {
+        "n_targets": str(r["params"]["targets_per_family"]),
+        "n_samples": str(r["params"]["samples_per_target"]),
+        "n_base": str(r["params"]["baseline_samples_per_target"]),
+        "valid_pos": "20",
+        "valid_orn": "5",
+        "n_draws": str(r["params"]["spread_draws"]),
+    }
 
 
 def test_estimates_table_has_a_row_per_family_with_the_files_values(committed):
@@ -69,14 +73,16 @@ def test_dagger_sentence_both_ways(committed):
     robot, r = committed
     assert page.dagger_sentence(r, robot).startswith(
         f"Score-SVD† recovers the analytic dimension on **{len(FAMILY_NAMES)} of {len(FAMILY_NAMES)}** conditions "
-        "of this robot, every one.")
+        "of this robot, every one."
+    )
     edited = copy.deepcopy(r)
     analytic = edited["families"]["position"]["analytic_id"]
     edited["families"]["position"]["score_svd_dagger"] = analytic + 1.0
     text = page.dagger_sentence(edited, robot)
     assert f"**{len(FAMILY_NAMES) - 1} of {len(FAMILY_NAMES)}**" in text
-    assert (f"; it misses Position: {analytic + 1} vs {analytic}. The last section of this page tests every "
-            "claim") in text
+    assert (
+        f"; it misses Position: {analytic + 1} vs {analytic}. The last section of this page tests every claim"
+    ) in text
 
 
 def test_seed_spread_table_and_sentence(committed):
@@ -113,7 +119,8 @@ def test_anatomy_paragraph_on_the_committed_run():
         "The learned normal strengths lie between 13.9 and 15.8 (weakest direction per family), against 16.1 for an "
         "exact score. The strongest tangent component is 1.4 (median) on the position-only families and 2.9 on the "
         "families that constrain orientation. Fewer than three in four single samples are exact on: Orientation "
-        "(63 %, contrast 2.9).")
+        "(63 %, contrast 2.9)."
+    )
 
 
 def test_anatomy_paragraph_branches(committed):
@@ -126,8 +133,9 @@ def test_anatomy_paragraph_branches(committed):
     edited["families"]["orientation"]["exact_fraction"] = 0.5
     edited["families"]["orientation"]["score_anatomy"]["contrast"] = None
     text = page.anatomy_paragraph(edited)
-    assert ("Constraint rows learned more loosely than the off-torus directions (below 85 % of them): p_y on Line "
-            "(3.0).") in text
+    assert (
+        "Constraint rows learned more loosely than the off-torus directions (below 85 % of them): p_y on Line (3.0)."
+    ) in text
     assert text.endswith("Fewer than three in four single samples are exact on: Orientation (50 %, contrast –).")
     assert "The strongest tangent component" in text
     for fam in ("plane", "line", "position"):  # no position-only family with a tangent direction left

@@ -10,8 +10,16 @@ from ikgeo.reference import paper_values
 from ikgeo.report._format import markdown_table, median_versus, verdict_table, versus, word_list
 from ikgeo.robots import ROBOTS
 
-__all__ = ["check_parameters", "t_bar_paragraphs", "accuracy_table", "accuracy_sentence", "sensitivity_table",
-           "tangent_sentence", "missing_id_results", "claims_table"]
+__all__ = [
+    "check_parameters",
+    "t_bar_paragraphs",
+    "accuracy_table",
+    "accuracy_sentence",
+    "sensitivity_table",
+    "tangent_sentence",
+    "missing_id_results",
+    "claims_table",
+]
 
 _TIE = 0.02  # a runner-up t̄ whose sweep median is within this fraction of the chosen one's is a tie
 _METRIC_NAMES = {"pos_mm": "position", "orn_deg": "orientation"}
@@ -40,9 +48,16 @@ def _margins_table(margins: list[dict]) -> str:
 
 
 def _ties_sentence(margins: list[dict]) -> str:
-    ties = [f"{_label(m['family'])} ({m['t_bar']} over {m['runner_up']}, {_margin(m)})" for m in margins
-            if m["margin"] is not None and m["margin"] < _TIE]
-    return f"Within 2 %, i.e. ties: {word_list(ties)}." if ties else "Every chosen level beats its runner-up by 2 % or more."
+    ties = [
+        f"{_label(m['family'])} ({m['t_bar']} over {m['runner_up']}, {_margin(m)})"
+        for m in margins
+        if m["margin"] is not None and m["margin"] < _TIE
+    ]
+    return (
+        f"Within 2 %, i.e. ties: {word_list(ties)}."
+        if ties
+        else "Every chosen level beats its runner-up by 2 % or more."
+    )
 
 
 def t_bar_paragraphs(result: dict) -> list[str]:
@@ -79,12 +94,20 @@ def accuracy_sentence(result: dict, robot: str) -> str:
         return f"The paper reports no interpolation errors for the {ROBOTS[robot].label}."
     v = interp_verdicts(result, robot)[0]
     worst = max(ratios, key=lambda r: r["ratio"])
-    below = [f"{_label(r['family'])} {_METRIC_NAMES[r['metric']]} ({1 / r['ratio']:.1f}× lower)"
-             for r in ratios if r["ratio"] < 1 / FACTOR]
-    return (f"**{v['passed']} of {v['total']}** straight-line medians are at most {FACTOR:g}× the paper's; the "
-            f"largest ratio is {worst['ratio']:.1f}× ({_label(worst['family'])}, {_METRIC_NAMES[worst['metric']]})."
-            + (f" More than {FACTOR:g}× below the paper, i.e. smaller errors than it reports: {', '.join(below)}."
-               if below else ""))
+    below = [
+        f"{_label(r['family'])} {_METRIC_NAMES[r['metric']]} ({1 / r['ratio']:.1f}× lower)"
+        for r in ratios
+        if r["ratio"] < 1 / FACTOR
+    ]
+    return (
+        f"**{v['passed']} of {v['total']}** straight-line medians are at most {FACTOR:g}× the paper's; the "
+        f"largest ratio is {worst['ratio']:.1f}× ({_label(worst['family'])}, {_METRIC_NAMES[worst['metric']]})."
+        + (
+            f" More than {FACTOR:g}× below the paper, i.e. smaller errors than it reports: {', '.join(below)}."
+            if below
+            else ""
+        )
+    )
 
 
 def sensitivity_table(result: dict, robot: str) -> str:
@@ -94,10 +117,17 @@ def sensitivity_table(result: dict, robot: str) -> str:
     rows = []
     for fam, e in result["families"].items():
         p = ref[fam]
-        rows.append([_label(fam), versus(p["rho_med"], e["rho_med"], digits=3),
-                     versus(p["nu_med"], e["nu_med"], digits=2), versus(p["tau_med"], e["tau_med"], digits=3),
-                     versus(p["tau_p5"], e["tau_p5"], digits=3), f"{e['tau_rand']:.3f}",
-                     versus(p["delta_rel"], e["delta_rel"], digits=2)])
+        rows.append(
+            [
+                _label(fam),
+                versus(p["rho_med"], e["rho_med"], digits=3),
+                versus(p["nu_med"], e["nu_med"], digits=2),
+                versus(p["tau_med"], e["tau_med"], digits=3),
+                versus(p["tau_p5"], e["tau_p5"], digits=3),
+                f"{e['tau_rand']:.3f}",
+                versus(p["delta_rel"], e["delta_rel"], digits=2),
+            ]
+        )
     return markdown_table(["constraint", "ρ_med", "ν_med", "τ_med", "τ_p5", "τ_rand", "Δ_rel"], rows)
 
 
@@ -108,8 +138,10 @@ def tangent_sentence(result: dict, robot: str) -> str:
     tau = verdicts[1]
     text = f"τ_med exceeds τ_rand on **{tau['passed']} of {tau['total']}** families with a tangent space."
     for v in verdicts[2:]:  # one verdict per discrete condition (a 6-joint arm under SE(3): isolated branches)
-        text += (f" Under the discrete condition ρ_med is {v['measured'].lstrip('×')}× below the smallest ρ_med of "
-                 "the other families (the paper reports a gap of more than 10×).")
+        text += (
+            f" Under the discrete condition ρ_med is {v['measured'].lstrip('×')}× below the smallest ρ_med of "
+            "the other families (the paper reports a gap of more than 10×)."
+        )
     return text
 
 

@@ -11,13 +11,21 @@ from ikgeo.constraints import FAMILIES
 from ikgeo.reference import paper_values
 from ikgeo.report._format import markdown_table, verdict_table, versus, word_list
 
-__all__ = ["check_parameters", "glued_values", "estimates_table", "dagger_sentence", "seed_spread_paragraphs",
-           "anatomy_paragraph", "t_range_table", "claims_section"]
+__all__ = [
+    "check_parameters",
+    "glued_values",
+    "estimates_table",
+    "dagger_sentence",
+    "seed_spread_paragraphs",
+    "anatomy_paragraph",
+    "t_range_table",
+    "claims_section",
+]
 
 # the estimators of the estimates table, in its column order
 _TABLE_ESTIMATORS = ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn", "score_svd", "score_svd_dagger")
 _FRAGILE_FRACTION = 0.75  # a family with fewer exact single samples than this is named in the anatomy paragraph
-_LOOSE_ROW = 0.85         # a constraint row below this share of the median off-torus strength counts as loose
+_LOOSE_ROW = 0.85  # a constraint row below this share of the median off-torus strength counts as loose
 
 
 def check_parameters(seed: int, baseline_samples: int) -> None:
@@ -42,9 +50,14 @@ def glued_values(result: dict) -> dict[str, str]:
     """The numbers the prose glues in: ``n_targets``, ``n_samples``, ``n_base`` (model samples per target),
     ``valid_pos`` (mm), ``valid_orn`` (°) and ``n_draws`` (redraws of the estimate), as text."""
     p = result["params"]
-    return {"n_targets": str(p["targets_per_family"]), "n_samples": str(p["samples_per_target"]),
-            "n_base": str(p["baseline_samples_per_target"]), "valid_pos": f"{VALID_POS_MM:g}",
-            "valid_orn": f"{VALID_ORN_DEG:g}", "n_draws": str(p["spread_draws"])}
+    return {
+        "n_targets": str(p["targets_per_family"]),
+        "n_samples": str(p["samples_per_target"]),
+        "n_base": str(p["baseline_samples_per_target"]),
+        "valid_pos": f"{VALID_POS_MM:g}",
+        "valid_orn": f"{VALID_ORN_DEG:g}",
+        "n_draws": str(p["spread_draws"]),
+    }
 
 
 def estimates_table(result: dict, robot: str) -> str:
@@ -64,10 +77,12 @@ def estimates_table(result: dict, robot: str) -> str:
 def dagger_sentence(result: dict, robot: str) -> str:
     """One sentence: on how many conditions Score-SVD† recovers n − k, and the ones it misses."""
     dagger = id_verdicts(result, robot)[0]
-    return (f"Score-SVD† recovers the analytic dimension on **{dagger['passed']} of {dagger['total']}** "
-            "conditions of this robot" + (", every one." if dagger["holds"] else
-                                          "; it misses " + "; ".join(dagger["misses"]) + ".")
-            + " The last section of this page tests every claim of the section.")
+    return (
+        f"Score-SVD† recovers the analytic dimension on **{dagger['passed']} of {dagger['total']}** "
+        "conditions of this robot"
+        + (", every one." if dagger["holds"] else "; it misses " + "; ".join(dagger["misses"]) + ".")
+        + " The last section of this page tests every claim of the section."
+    )
 
 
 def _seed_spread_table(result: dict) -> str:
@@ -76,10 +91,27 @@ def _seed_spread_table(result: dict) -> str:
     for fam, e in result["families"].items():
         sp = e["seed_spread"]
         plain = sum(_exact(v, e["analytic_id"]) for v in sp["score_svd"])
-        rows.append([_label(fam), e["analytic_id"], f"{e['score_svd_dagger']:g}", f"{sp['exact_draws']} of {draws}",
-                     f"{min(sp['score_svd_dagger']):g}–{max(sp['score_svd_dagger']):g}", f"{plain} of {draws}"])
-    return markdown_table(["constraint", "ID", "Score-SVD† (this draw)", "redraws with Score-SVD† = n − k",
-                           "range over redraws", "redraws with Score-SVD = n − k"], rows)
+        rows.append(
+            [
+                _label(fam),
+                e["analytic_id"],
+                f"{e['score_svd_dagger']:g}",
+                f"{sp['exact_draws']} of {draws}",
+                f"{min(sp['score_svd_dagger']):g}–{max(sp['score_svd_dagger']):g}",
+                f"{plain} of {draws}",
+            ]
+        )
+    return markdown_table(
+        [
+            "constraint",
+            "ID",
+            "Score-SVD† (this draw)",
+            "redraws with Score-SVD† = n − k",
+            "range over redraws",
+            "redraws with Score-SVD = n − k",
+        ],
+        rows,
+    )
 
 
 def _seed_spread_sentence(result: dict) -> str:
@@ -88,10 +120,12 @@ def _seed_spread_sentence(result: dict) -> str:
     margin = [f for f, e in fams.items() if e["seed_spread"]["exact_draws"] < draws]
     if not margin:
         return "Every redraw of every family lands on n − k: no verdict above rests on the draw."
-    return ("Not every redraw lands on n − k for "
-            + word_list([f"{_label(f)} ({fams[f]['seed_spread']['exact_draws']} of {draws})" for f in margin])
-            + ". There the verdict above depends on the draw as well as on the model; the more of the redraws "
-            "miss, the less the single draw says.")
+    return (
+        "Not every redraw lands on n − k for "
+        + word_list([f"{_label(f)} ({fams[f]['seed_spread']['exact_draws']} of {draws})" for f in margin])
+        + ". There the verdict above depends on the draw as well as on the model; the more of the redraws "
+        "miss, the less the single draw says."
+    )
 
 
 def seed_spread_paragraphs(result: dict) -> list[str]:
@@ -129,20 +163,31 @@ def anatomy_paragraph(result: dict) -> str:
     position_only = [v for f, v in tan.items() if FAMILIES[f].orientation_mode == "none"]
     ideal = next(iter(fams.values()))["score_anatomy"]["ideal_normal"]
     normal = [min(e["score_anatomy"]["off_torus"] + e["score_anatomy"]["constraint_rows"]) for e in fams.values()]
-    text = (f"The learned normal strengths lie between {min(normal):.1f} and {max(normal):.1f} (weakest direction "
-            f"per family), against {ideal:.1f} for an exact score.")
+    text = (
+        f"The learned normal strengths lie between {min(normal):.1f} and {max(normal):.1f} (weakest direction "
+        f"per family), against {ideal:.1f} for an exact score."
+    )
     if oriented and position_only:
-        text += (f" The strongest tangent component is {np.median(position_only):.1f} (median) on the position-only "
-                 f"families and {np.median(oriented):.1f} on the families that constrain orientation.")
+        text += (
+            f" The strongest tangent component is {np.median(position_only):.1f} (median) on the position-only "
+            f"families and {np.median(oriented):.1f} on the families that constrain orientation."
+        )
     loose = _loose_rows(fams)
     if loose:
-        text += (" Constraint rows learned more loosely than the off-torus directions (below 85 % of them): "
-                 + "; ".join(loose) + ".")
+        text += (
+            " Constraint rows learned more loosely than the off-torus directions (below 85 % of them): "
+            + "; ".join(loose)
+            + "."
+        )
     fragile = [f for f, e in fams.items() if e["exact_fraction"] < _FRAGILE_FRACTION]
     if fragile:
-        text += (" Fewer than three in four single samples are exact on: "
-                 + ", ".join(f"{_label(f)} ({100 * fams[f]['exact_fraction']:.0f} %, contrast {_contrast(fams[f])})"
-                             for f in fragile) + ".")
+        text += (
+            " Fewer than three in four single samples are exact on: "
+            + ", ".join(
+                f"{_label(f)} ({100 * fams[f]['exact_fraction']:.0f} %, contrast {_contrast(fams[f])})" for f in fragile
+            )
+            + "."
+        )
     else:
         text += " At least three in four single samples are exact on every family."
     return text
@@ -156,12 +201,19 @@ def t_range_table(result: dict) -> str:
     for fam, s in result["t_sweep"]["families"].items():
         a = result["families"][fam]["analytic_id"]
         ok = [v for v, r in zip(tv, s["score_svd_dagger"]) if _exact(r["median"], a)]
-        rows.append([_label(fam), a, f"{min(ok)}–{max(ok)}" if ok else "none",
-                     "yes" if result["params"]["t"] in ok else "**no**"])
+        rows.append(
+            [
+                _label(fam),
+                a,
+                f"{min(ok)}–{max(ok)}" if ok else "none",
+                "yes" if result["params"]["t"] in ok else "**no**",
+            ]
+        )
     return markdown_table(["constraint", "ID", "t with exact Score-SVD†", "chosen t inside"], rows)
 
 
 def claims_section(result: dict, robot: str) -> str:
     """The exactness rule and the table of the section's claims (:func:`~ikgeo.analysis.scorecard.id_verdicts`)."""
-    return (f"An estimate, a median over targets, counts as exact within {CLOSE:g} of n − k.\n\n"
-            + verdict_table(id_verdicts(result, robot)))
+    return f"An estimate, a median over targets, counts as exact within {CLOSE:g} of n − k.\n\n" + verdict_table(
+        id_verdicts(result, robot)
+    )
