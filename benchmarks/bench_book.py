@@ -20,16 +20,23 @@ from pathlib import Path
 
 from ikgeo.paths import write_json
 
-DEFAULTS = {"interpolation": {"targets": 10, "sweep_targets": 5},
-            "intrinsic_dimension": {"K": 20, "baseline_samples": 100}}
+DEFAULTS = {
+    "interpolation": {"targets": 10, "sweep_targets": 5},
+    "intrinsic_dimension": {"K": 20, "baseline_samples": 100},
+}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--section", default="interpolation", choices=sorted(DEFAULTS))
     ap.add_argument("--preset", default="cpu", choices=["smoke", "cpu", "paper"])
-    ap.add_argument("--param", action="append", default=[], metavar="KEY=VALUE",
-                    help="notebook parameter (value parsed as JSON, else kept as a string)")
+    ap.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="notebook parameter (value parsed as JSON, else kept as a string)",
+    )
     ap.add_argument("--json", type=Path, default=None, help="also write the figures to this JSON file")
     args = ap.parse_args()
     params = dict(DEFAULTS[args.section])
@@ -48,13 +55,29 @@ def main() -> None:
         walls = {}
         for jobs in (1, 2):
             t0 = time.perf_counter()
-            book.execute([args.section], ["ur5", "panda"], args.preset, parameters=params,
-                         out_dir=Path(tmp) / f"book{jobs}", progress=False, jobs=jobs)
+            book.execute(
+                [args.section],
+                ["ur5", "panda"],
+                args.preset,
+                parameters=params,
+                out_dir=Path(tmp) / f"book{jobs}",
+                progress=False,
+                jobs=jobs,
+            )
             walls[jobs] = time.perf_counter() - t0
-    out = {"section": args.section, "preset": args.preset, "parameters": params, "cores": os.cpu_count(),
-           "serial_s": walls[1], "parallel_s": walls[2], "serial_over_parallel": walls[1] / walls[2]}
-    print(f"{args.section} ({args.preset}, {params}), both robots on {os.cpu_count()} cores: one kernel at a time "
-          f"{walls[1]:.0f} s, two at once {walls[2]:.0f} s -> {walls[1] / walls[2]:.2f}x")
+    out = {
+        "section": args.section,
+        "preset": args.preset,
+        "parameters": params,
+        "cores": os.cpu_count(),
+        "serial_s": walls[1],
+        "parallel_s": walls[2],
+        "serial_over_parallel": walls[1] / walls[2],
+    }
+    print(
+        f"{args.section} ({args.preset}, {params}), both robots on {os.cpu_count()} cores: one kernel at a time "
+        f"{walls[1]:.0f} s, two at once {walls[2]:.0f} s -> {walls[1] / walls[2]:.2f}x"
+    )
     if args.json:
         write_json(args.json, out, indent=2)
 

@@ -40,8 +40,10 @@ def captured_rows(targets: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, 
     """The (q (N,7) rad, target (N,), tol rad) the build passes to dedup_greedy for the first Line+Orientation chunk
     (``chunk_targets`` = 64 targets at most, as in the build)."""
     robot, preset = ikgeo.load_robot("panda"), ikgeo.get_preset("cpu")
-    families = tuple((name, dataclasses.replace(s, targets=targets) if name == "line+orientation" else s)
-                     for name, s in preset.data.families)
+    families = tuple(
+        (name, dataclasses.replace(s, targets=targets) if name == "line+orientation" else s)
+        for name, s in preset.data.families
+    )
     settings = dataclasses.replace(preset.data, families=families)
     seen, original = [], data.dedup_greedy
 
@@ -79,11 +81,20 @@ def main(argv=None) -> int:
     t_ikgeo, keep = best(lambda: data.dedup_greedy(q, group, tol))
     if not np.array_equal(keep, keep_base):
         raise SystemExit("dedup_greedy and the pair search keep different rows")
-    out = {"machine": f"{platform.machine()}, CPython {platform.python_version()}", "targets": args.targets,
-           "rows": len(q), "kept": int(keep.sum()), "tol_rad": tol, "baseline_seconds": t_base,
-           "ikgeo_seconds": t_ikgeo, "speedup": t_base / t_ikgeo}
-    print(f"{len(q):,} rows of {args.targets} Line+Orientation targets, {int(keep.sum()):,} kept: pair search "
-          f"{t_base:.2f} s, dedup_greedy {t_ikgeo:.2f} s ({t_base / t_ikgeo:.2f}× faster)")
+    out = {
+        "machine": f"{platform.machine()}, CPython {platform.python_version()}",
+        "targets": args.targets,
+        "rows": len(q),
+        "kept": int(keep.sum()),
+        "tol_rad": tol,
+        "baseline_seconds": t_base,
+        "ikgeo_seconds": t_ikgeo,
+        "speedup": t_base / t_ikgeo,
+    }
+    print(
+        f"{len(q):,} rows of {args.targets} Line+Orientation targets, {int(keep.sum()):,} kept: pair search "
+        f"{t_base:.2f} s, dedup_greedy {t_ikgeo:.2f} s ({t_base / t_ikgeo:.2f}× faster)"
+    )
     if args.json:
         write_json(args.json, out, indent=2)
     return 0

@@ -98,10 +98,19 @@ def page_rows(robot: str, preset: str, jvp_ratio: float) -> dict:
     T = p.diffusion.T
     defaults = {name: v.default for name, v in inspect.signature(run_id_study).parameters.items()}
     S, K = p.data.id_targets * p.data.id_samples_per_target, defaults["K"]
-    id_rows = len(FAMILY_NAMES) * (S * K * (1 + SPREAD_DRAWS + len(T_SWEEP)) + S * sum(K_SWEEP)
-                                   + p.data.id_targets * defaults["baseline_samples"] * T)
+    id_rows = len(FAMILY_NAMES) * (
+        S * K * (1 + SPREAD_DRAWS + len(T_SWEEP))
+        + S * sum(K_SWEEP)
+        + p.data.id_targets * defaults["baseline_samples"] * T
+    )
     d = {name: v.default for name, v in inspect.signature(run_interpolation_study).parameters.items()}
-    G, G_sweep, P, A, A_sweep = p.data.eval_targets, d["sweep_targets"], len(PERCENTILES), d["n_alpha"], d["sweep_alpha"]
+    G, G_sweep, P, A, A_sweep = (
+        p.data.eval_targets,
+        d["sweep_targets"],
+        len(PERCENTILES),
+        d["n_alpha"],
+        d["sweep_alpha"],
+    )
     chosen = json.loads((results_dir(preset, robot) / "interpolation.json").read_text())["families"]
     interp_rows = 0.0
     for fam in FAMILY_NAMES:
@@ -117,7 +126,12 @@ def main() -> None:
     ap.add_argument("--preset", default="cpu", choices=["smoke", "cpu", "paper"])
     ap.add_argument("--batch", type=int, default=4096, help="rows per forward pass (the DDIM sampler's chunk)")
     ap.add_argument("--conditions", type=int, default=15, help="distinct conditions among the batch's rows")
-    ap.add_argument("--repeat", type=int, default=20, help="timed rounds, one call of each variant per round (the median is reported)")
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=20,
+        help="timed rounds, one call of each variant per round (the median is reported)",
+    )
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--json", type=Path, default=None, help="also write the figures to this JSON file")
     args = ap.parse_args()
@@ -141,11 +155,14 @@ def main() -> None:
     def row_by_row():
         return net.trunk(x, net.embed(t, c, x.dtype))
 
-    variants = {"row_by_row": no_grad(row_by_row), "forward": no_grad(lambda: net(x, t, c)),
-                "exp_mish": no_grad(lambda: swapped(x, t, c)),
-                "func_jvp": lambda: jvp(lambda z: net(z, t, c), (x,), (v,)),
-                "func_jvp_no_grad": lambda: jvp_in_input(lambda z: net(z, t, c), x, v),
-                "jvp": lambda: jvp_in_input(lambda z: constant(z, t, c), x, v)}
+    variants = {
+        "row_by_row": no_grad(row_by_row),
+        "forward": no_grad(lambda: net(x, t, c)),
+        "exp_mish": no_grad(lambda: swapped(x, t, c)),
+        "func_jvp": lambda: jvp(lambda z: net(z, t, c), (x,), (v,)),
+        "func_jvp_no_grad": lambda: jvp_in_input(lambda z: net(z, t, c), x, v),
+        "jvp": lambda: jvp_in_input(lambda z: constant(z, t, c), x, v),
+    }
     med = _time_round_robin(variants, args.repeat)
     baseline, forward = med["row_by_row"], med["forward"]
     with torch.no_grad():
@@ -164,30 +181,49 @@ def main() -> None:
     rate = B / forward
 
     params = sum(p.numel() for p in net.parameters())
-    out = {"robot": args.robot, "preset": args.preset, "parameters": params, "batch": B,
-           "conditions": args.conditions, "threads": args.threads,
-           "row_by_row_s": baseline, "forward_s": forward, "forward_over_row_by_row": forward / baseline,
-           "shared_rows_bit_identical": shared_equal,
-           "exp_mish_s": med["exp_mish"], "exp_mish_over_forward": med["exp_mish"] / forward, "exp_mish_max_abs_diff": exp_diff,
-           "mish_share": self_us.get("aten::mish", 0) / total_us, "addmm_share": self_us.get("aten::addmm", 0) / total_us,
-           "func_jvp_s": med["func_jvp"], "func_jvp_no_grad_s": med["func_jvp_no_grad"], "jvp_s": med["jvp"],
-           "func_jvp_over_forward": med["func_jvp"] / forward,
-           "func_jvp_no_grad_over_forward": med["func_jvp_no_grad"] / forward,
-           "jvp_over_forward": med["jvp"] / forward, "jvp_over_func_jvp": med["jvp"] / med["func_jvp"],
-           "jvp_primal_bit_identical": bool(torch.equal(mine[0], base_out)),
-           "jvp_tangent_equals_no_grad": bool(torch.equal(mine[1], no_grad_ref[1])), "jvp_max_rel_diff": jvp_rel,
-           "rows_per_s": rate, "row_by_row_rows_per_s": B / baseline, "macs_per_row": macs,
-           "row_by_row_gmacs_per_s": B / baseline * macs / 1e9,
-           "pages": {name: {"forward_rows": r, "network_s": r / rate} for name, r in rows.items()}}
-    print(f"{args.robot} {args.preset} ({params / 1e6:.2f}M params, batch {B} of {args.conditions} conditions, "
-          f"{args.threads} threads): row by row {1e3 * baseline:.1f} ms ({B / baseline:,.0f} rows/s, "
-          f"{out['row_by_row_gmacs_per_s']:.1f} GMAC/s); shared FiLM input {forward / baseline:.2f}× of it "
-          f"(bit-identical: {shared_equal}; addmm {100 * out['addmm_share']:.0f} %, mish "
-          f"{100 * out['mish_share']:.0f} % of its self time); exp-form Mish "
-          f"{med['exp_mish'] / forward:.2f}× the forward (max |Δ| {exp_diff:.1e}); torch.func.jvp "
-          f"{med['func_jvp'] / forward:.2f}×, under no_grad {med['func_jvp_no_grad'] / forward:.2f}×, and with the "
-          f"weights held constant (the package's) {med['jvp'] / forward:.2f}× the forward (tangent within "
-          f"{jvp_rel:.1e} relative of the grad-mode one)")
+    out = {
+        "robot": args.robot,
+        "preset": args.preset,
+        "parameters": params,
+        "batch": B,
+        "conditions": args.conditions,
+        "threads": args.threads,
+        "row_by_row_s": baseline,
+        "forward_s": forward,
+        "forward_over_row_by_row": forward / baseline,
+        "shared_rows_bit_identical": shared_equal,
+        "exp_mish_s": med["exp_mish"],
+        "exp_mish_over_forward": med["exp_mish"] / forward,
+        "exp_mish_max_abs_diff": exp_diff,
+        "mish_share": self_us.get("aten::mish", 0) / total_us,
+        "addmm_share": self_us.get("aten::addmm", 0) / total_us,
+        "func_jvp_s": med["func_jvp"],
+        "func_jvp_no_grad_s": med["func_jvp_no_grad"],
+        "jvp_s": med["jvp"],
+        "func_jvp_over_forward": med["func_jvp"] / forward,
+        "func_jvp_no_grad_over_forward": med["func_jvp_no_grad"] / forward,
+        "jvp_over_forward": med["jvp"] / forward,
+        "jvp_over_func_jvp": med["jvp"] / med["func_jvp"],
+        "jvp_primal_bit_identical": bool(torch.equal(mine[0], base_out)),
+        "jvp_tangent_equals_no_grad": bool(torch.equal(mine[1], no_grad_ref[1])),
+        "jvp_max_rel_diff": jvp_rel,
+        "rows_per_s": rate,
+        "row_by_row_rows_per_s": B / baseline,
+        "macs_per_row": macs,
+        "row_by_row_gmacs_per_s": B / baseline * macs / 1e9,
+        "pages": {name: {"forward_rows": r, "network_s": r / rate} for name, r in rows.items()},
+    }
+    print(
+        f"{args.robot} {args.preset} ({params / 1e6:.2f}M params, batch {B} of {args.conditions} conditions, "
+        f"{args.threads} threads): row by row {1e3 * baseline:.1f} ms ({B / baseline:,.0f} rows/s, "
+        f"{out['row_by_row_gmacs_per_s']:.1f} GMAC/s); shared FiLM input {forward / baseline:.2f}× of it "
+        f"(bit-identical: {shared_equal}; addmm {100 * out['addmm_share']:.0f} %, mish "
+        f"{100 * out['mish_share']:.0f} % of its self time); exp-form Mish "
+        f"{med['exp_mish'] / forward:.2f}× the forward (max |Δ| {exp_diff:.1e}); torch.func.jvp "
+        f"{med['func_jvp'] / forward:.2f}×, under no_grad {med['func_jvp_no_grad'] / forward:.2f}×, and with the "
+        f"weights held constant (the package's) {med['jvp'] / forward:.2f}× the forward (tangent within "
+        f"{jvp_rel:.1e} relative of the grad-mode one)"
+    )
     for name, r in out["pages"].items():
         print(f"  {name} page: {r['forward_rows'] / 1e6:.2f}M forward rows → {r['network_s']:.0f} s of network time")
     if args.json:

@@ -127,18 +127,34 @@ def main(argv=None) -> int:
                 raise SystemExit(f"local PCA at {ratio:.0%} differs from scikit-dimension's on a cloud of {len(q)}")
             t_sk, t_ours = t_sk + ts, t_ours + to
     n_clouds = len(FAMILY_NAMES) * preset.data.id_targets
-    out = {"machine": f"{platform.processor() or platform.machine()}, CPython {platform.python_version()}",
-           "robot": robot.name, "preset": preset.name, "threads": args.threads, "t": t, "K": K,
-           "score_svd_rows": sum(len(x0) for x0, _ in sel.values()) * K,
-           "score_svd_seconds": t_svd, "bare_forward_seconds": t_bare, "score_svd_over_bare": t_svd / t_bare,
-           "clouds": len(clouds), "cloud_points": [len(q) for q in clouds],
-           "skdim_local_pca_seconds": t_sk, "batched_local_pca_seconds": t_ours, "local_pca_speedup": t_sk / t_ours,
-           "study_clouds": n_clouds, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
-    print(f"{robot.name}, {args.threads} thread(s): Score-SVD, 7 families × 75 samples × K = {K}: {t_svd:.1f} s "
-          f"(bare forward passes of the same rows {t_bare:.1f} s, ratio {t_svd / t_bare:.2f})")
-    print(f"local PCA (90 % and 99 %) on {len(clouds)} clouds of valid samples ({min(out['cloud_points'])}–"
-          f"{max(out['cloud_points'])} points): scikit-dimension {t_sk:.2f} s, batched {t_ours:.3f} s "
-          f"({t_sk / t_ours:.0f}× faster), same dimension at every point; the study has {n_clouds} clouds")
+    out = {
+        "machine": f"{platform.processor() or platform.machine()}, CPython {platform.python_version()}",
+        "robot": robot.name,
+        "preset": preset.name,
+        "threads": args.threads,
+        "t": t,
+        "K": K,
+        "score_svd_rows": sum(len(x0) for x0, _ in sel.values()) * K,
+        "score_svd_seconds": t_svd,
+        "bare_forward_seconds": t_bare,
+        "score_svd_over_bare": t_svd / t_bare,
+        "clouds": len(clouds),
+        "cloud_points": [len(q) for q in clouds],
+        "skdim_local_pca_seconds": t_sk,
+        "batched_local_pca_seconds": t_ours,
+        "local_pca_speedup": t_sk / t_ours,
+        "study_clouds": n_clouds,
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+    print(
+        f"{robot.name}, {args.threads} thread(s): Score-SVD, 7 families × 75 samples × K = {K}: {t_svd:.1f} s "
+        f"(bare forward passes of the same rows {t_bare:.1f} s, ratio {t_svd / t_bare:.2f})"
+    )
+    print(
+        f"local PCA (90 % and 99 %) on {len(clouds)} clouds of valid samples ({min(out['cloud_points'])}–"
+        f"{max(out['cloud_points'])} points): scikit-dimension {t_sk:.2f} s, batched {t_ours:.3f} s "
+        f"({t_sk / t_ours:.0f}× faster), same dimension at every point; the study has {n_clouds} clouds"
+    )
     print(f"peak resident memory {out['peak_rss_mb']:.0f} MB")
     if args.json:
         write_json(args.json, out, indent=2)

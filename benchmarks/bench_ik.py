@@ -74,14 +74,19 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="repetitions, best taken (default 3)")
     ap.add_argument("--json", type=Path, default=None, help="also write the figures to this JSON file")
     args = ap.parse_args()
-    out = {"machine": f"{platform.processor() or platform.machine()}, {platform.python_implementation()} "
-                      f"{platform.python_version()}", "robots": {}}
+    out = {
+        "machine": f"{platform.processor() or platform.machine()}, {platform.python_implementation()} "
+        f"{platform.python_version()}",
+        "robots": {},
+    }
     for name in ikgeo.ROBOTS:
         r = bench(ikgeo.load_robot(name), args.poses, args.repeat)
         out["robots"][name] = r
-        print(f"{name:6s} {r['ikgeo_solutions_per_s_per_core']:>10,.0f} in-limit solutions/s/core "
-              f"({r['solutions_per_pose']:.2f} per pose); ikgeo / bare time = {r['slowdown_vs_bare']:.2f}; "
-              f"EAIK call alone {r['eaik_call_only_seconds']:.3f} s vs ikgeo {r['ikgeo_seconds']:.3f} s")
+        print(
+            f"{name:6s} {r['ikgeo_solutions_per_s_per_core']:>10,.0f} in-limit solutions/s/core "
+            f"({r['solutions_per_pose']:.2f} per pose); ikgeo / bare time = {r['slowdown_vs_bare']:.2f}; "
+            f"EAIK call alone {r['eaik_call_only_seconds']:.3f} s vs ikgeo {r['ikgeo_seconds']:.3f} s"
+        )
     if args.json:
         write_json(args.json, out, indent=2)
 

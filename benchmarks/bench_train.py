@@ -69,10 +69,19 @@ def main() -> None:
     bare = bare_steps_per_s(args.robot, args.preset, args.steps)
     loop = loop_steps_per_s(args.robot, args.preset, args.steps)
     params = sum(p.numel() for p in ikgeo.build_denoiser(args.robot, args.preset).parameters())
-    out = {"robot": args.robot, "preset": args.preset, "parameters": params, "threads": args.threads,
-           "bare_steps_per_s": bare, "loop_steps_per_s": loop, "loop_over_bare": loop / bare}
-    print(f"{args.robot} {args.preset} ({params / 1e6:.2f}M params, {args.threads} threads): bare "
-          f"{bare:.2f} steps/s, training loop {loop:.2f} steps/s = {100 * loop / bare:.0f} % of bare")
+    out = {
+        "robot": args.robot,
+        "preset": args.preset,
+        "parameters": params,
+        "threads": args.threads,
+        "bare_steps_per_s": bare,
+        "loop_steps_per_s": loop,
+        "loop_over_bare": loop / bare,
+    }
+    print(
+        f"{args.robot} {args.preset} ({params / 1e6:.2f}M params, {args.threads} threads): bare "
+        f"{bare:.2f} steps/s, training loop {loop:.2f} steps/s = {100 * loop / bare:.0f} % of bare"
+    )
     if args.json:
         write_json(args.json, out, indent=2)
 

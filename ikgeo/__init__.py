@@ -13,9 +13,24 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES, Constraint, Family, encode
 from ikgeo.presets import PRESETS, get_preset
 from ikgeo.robots import ROBOTS, Robot, RobotSpec, load_plugins, load_robot, register_robot
 
-__all__ = ["FAMILIES", "FAMILY_NAMES", "PRESETS", "ROBOTS", "Constraint", "Family", "Robot", "RobotSpec",
-           "build_denoiser", "data", "encode_conditions", "get_family", "get_preset", "load_model", "load_robot",
-           "register_robot"]
+__all__ = [
+    "FAMILIES",
+    "FAMILY_NAMES",
+    "PRESETS",
+    "ROBOTS",
+    "Constraint",
+    "Family",
+    "Robot",
+    "RobotSpec",
+    "build_denoiser",
+    "data",
+    "encode_conditions",
+    "get_family",
+    "get_preset",
+    "load_model",
+    "load_robot",
+    "register_robot",
+]
 __version__ = "0.1.0"
 
 _DIFFUSION_NAMES = ("build_denoiser", "load_model")

@@ -32,7 +32,9 @@ def check_rotations(R, name: str = "R", tol: float = 1e-6) -> tuple[np.ndarray, 
     det = np.linalg.det(a)
     if np.any(err > tol) or np.any(det < 0):
         worst = int(np.argmax(err))
-        raise ValueError(f"{name} is not a rotation matrix (|RᵀR - I| = {err[worst]:.2e}, det = {det[worst]:.3f} at index {worst})")
+        raise ValueError(
+            f"{name} is not a rotation matrix (|RᵀR - I| = {err[worst]:.2e}, det = {det[worst]:.3f} at index {worst})"
+        )
     return a, single
 
 

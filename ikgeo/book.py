@@ -25,10 +25,14 @@ from ikgeo.robots import ROBOTS
 __all__ = ["SECTIONS", "AFTER", "ONCE", "execute", "build"]
 
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
-SECTIONS: dict[str, tuple[str, ...]] = {"dataset": ("ur5", "panda"), "diffusion": ("ur5", "panda"),
-                                        "intrinsic_dimension": ("ur5", "panda"),
-                                        "interpolation": ("ur5", "panda"), "size_ablation": ("ur5", "panda"),
-                                        "training_history": ("ur5", "panda")}
+SECTIONS: dict[str, tuple[str, ...]] = {
+    "dataset": ("ur5", "panda"),
+    "diffusion": ("ur5", "panda"),
+    "intrinsic_dimension": ("ur5", "panda"),
+    "interpolation": ("ur5", "panda"),
+    "size_ablation": ("ur5", "panda"),
+    "training_history": ("ur5", "panda"),
+}
 # per-robot sections that read other pages' results of the same robot (training_history reuses the ID and
 # interpolation pages' results for the newest checkpoint instead of measuring it again): executed after the rest
 AFTER = ("training_history",)
@@ -38,15 +42,29 @@ ONCE: dict[str, tuple[str, ...]] = {"summary": ("ur5", "panda")}
 # sections `run` executes by default (the size_ablation notebook reads the committed
 # results/<preset>/<robot>/size_ablation.json; it runs the sweep, about an hour at cpu, only when that file is missing;
 # training_history likewise reads its committed file unless the checkpoint changed)
-IN_BOOK = ("dataset", "diffusion", "intrinsic_dimension", "interpolation", "size_ablation", "training_history",
-           "summary")
+IN_BOOK = (
+    "dataset",
+    "diffusion",
+    "intrinsic_dimension",
+    "interpolation",
+    "size_ablation",
+    "training_history",
+    "summary",
+)
 # the sections from the longest page to the shortest (README, "What make book costs"): the kernels take pages in
 # this order, a wider network's first within a section, so that the long pages do not pile up on one kernel
 LONGEST_FIRST = ("interpolation", "intrinsic_dimension", "diffusion", "dataset", "training_history", "size_ablation")
 
 
-def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | None = None,
-            out_dir: Path | None = None, progress: bool = True, jobs: int | None = None) -> list[Path]:
+def execute(
+    sections=None,
+    robots=None,
+    preset: str = "cpu",
+    parameters: dict | None = None,
+    out_dir: Path | None = None,
+    progress: bool = True,
+    jobs: int | None = None,
+) -> list[Path]:
     """Convert and execute notebooks (default: the sections in the book); returns the executed paths.
 
     ``jobs`` notebooks run at once, each kernel limited to ``cores // jobs`` threads (default:
@@ -56,13 +74,11 @@ def execute(sections=None, robots=None, preset: str = "cpu", parameters: dict | 
     """
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-
     get_preset(preset)
     sections = list(IN_BOOK) if not sections else [check_choice(s, [*SECTIONS, *ONCE], "section") for s in sections]
     out_dir = Path(out_dir) if out_dir else REPO / "book" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
     if robots is not None:
-
         robots = [check_choice(r, list(ROBOTS), "robot") for r in robots]
     todo = [(s, r) for s in sections if s in SECTIONS for r in (SECTIONS[s] if robots is None else robots)]
     once = [s for s in sections if s in ONCE]
@@ -106,11 +122,12 @@ def _expected_cost(section: str, robot: str, preset: str) -> tuple[int, int]:
 
     rank = LONGEST_FIRST[::-1].index(section) if section in LONGEST_FIRST else -1
     m = get_preset(preset).for_robot(robot).model
-    return rank, m.width ** 2 * m.depth * m.expansion
+    return rank, m.width**2 * m.depth * m.expansion
 
 
-def _execute_one(section: str, robot: str | None, preset: str, parameters: dict, out_dir: str,
-                 threads: int) -> tuple[Path, float]:
+def _execute_one(
+    section: str, robot: str | None, preset: str, parameters: dict, out_dir: str, threads: int
+) -> tuple[Path, float]:
     """Execute one section for one robot into ``out_dir/<section>_<robot>.ipynb`` (robot None, a section of
     ``ONCE``: ``out_dir/<section>.ipynb``; atomic: a failed run writes nothing), its kernel limited to ``threads``
     threads. Returns the page and its wall time (s)."""
@@ -133,8 +150,9 @@ def _execute_into(section: str, robot: str | None, preset: str, parameters: dict
         params = {"preset": preset, **parameters} if robot is None else {"robot": robot, "preset": preset, **parameters}
 
         def execute(path: Path) -> None:
-            pm.execute_notebook(str(src), str(path), parameters=params, cwd=str(REPO), progress_bar=False,
-                                kernel_name="python3")
+            pm.execute_notebook(
+                str(src), str(path), parameters=params, cwd=str(REPO), progress_bar=False, kernel_name="python3"
+            )
             _sanitize(path, robot)
 
         atomic_write(out, execute)
@@ -144,7 +162,6 @@ def _execute_into(section: str, robot: str | None, preset: str, parameters: dict
 def _sanitize(path: Path, robot: str | None) -> None:
     """Name the robot (if any) in the page title and figure labels; drop volatile papermill timings and stderr."""
     import nbformat
-
 
     nb = nbformat.read(path, as_version=4)
     _merge_parameters(nb)
@@ -190,8 +207,11 @@ def _merge_parameters(nb) -> None:
             continue
         name, value = m.groups()
         pattern = re.compile(rf"^{name}(\s*)=\s*[^#\n]*?(\s*)(#.*)?$", re.M)
-        params.source = pattern.sub(lambda g, name=name, value=value: f"{name}{g.group(1)}= {value}"
-                                    + (f"{g.group(2) or '  '}{g.group(3)}" if g.group(3) else ""), params.source)
+        params.source = pattern.sub(
+            lambda g, name=name, value=value: f"{name}{g.group(1)}= {value}"
+            + (f"{g.group(2) or '  '}{g.group(3)}" if g.group(3) else ""),
+            params.source,
+        )
     tags = injected.metadata.setdefault("tags", [])
     if "remove-cell" not in tags:
         tags.append("remove-cell")

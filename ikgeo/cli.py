@@ -87,7 +87,9 @@ def _families(args) -> int:
         for r in robots:
             q = samples[r.name]
             p, R = r.fk(q)
-            ranks = [np.linalg.matrix_rank(Constraint(name, p[i], R[i]).jacobian(r, q[i]), tol=1e-6) for i in range(len(q))]
+            ranks = [
+                np.linalg.matrix_rank(Constraint(name, p[i], R[i]).jacobian(r, q[i]), tol=1e-6) for i in range(len(q))
+            ]
             row += f" {r.n - int(np.median(ranks)):>10}"
         print(row)
     print("\nID = n − rank Dh_c, computed at on-manifold configurations (median of 10).")
@@ -111,8 +113,9 @@ def _data(args) -> int:
         print(head)
         for name in FAMILY_NAMES:
             entry = fams[name]
-            row = f"{name:<20}" + "".join(f" {entry[s]['targets']:>14,} {entry[s]['configurations']:>14,}"
-                                          for s in splits)
+            row = f"{name:<20}" + "".join(
+                f" {entry[s]['targets']:>14,} {entry[s]['configurations']:>14,}" for s in splits
+            )
             if with_paper:
                 row += f" {entry['paper_total']:>12,} {entry['ratio_to_paper']:>7.2f}"
             print(row)
@@ -126,11 +129,17 @@ def _train(args) -> int:
     """Train the denoiser of one robot (resumable)."""
     import torch
 
-
     if args.threads:
         torch.set_num_threads(args.threads)
-    run = train(args.robot, args.preset, resume=args.resume, device=args.device, steps=args.steps,
-                progress=not args.quiet, bf16=args.bf16)
+    run = train(
+        args.robot,
+        args.preset,
+        resume=args.resume,
+        device=args.device,
+        steps=args.steps,
+        progress=not args.quiet,
+        bf16=args.bf16,
+    )
     print(f"checkpoint: {run / 'ema.pt'}")
     return 0
 
@@ -141,15 +150,19 @@ def _samples(args) -> int:
     preset = get_preset(args.preset)
     for name in robots:
         report, out = write_samples(name, preset, args.samples, args.seed, progress=not args.quiet)
-        print(f"\n{name} @ {preset.name} (step {report['checkpoint_step']}): median constraint error of DDIM samples "
-              "on held-out targets")
+        print(
+            f"\n{name} @ {preset.name} (step {report['checkpoint_step']}): median constraint error of DDIM samples "
+            "on held-out targets"
+        )
         print(f"{'family':<20} {'pos mm':>8} {'paper':>7} {'orn deg':>8} {'paper':>7}")
         fmt = lambda v: f"{v:.1f}" if v is not None else "–"  # noqa: E731
         for fam in FAMILY_NAMES:
             r = report["families"][fam]
             rows = ", ".join(f"{k} {v:.2f}" for k, v in r["rows"].items())
-            print(f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(r['paper_pos_mm']):>7} {fmt(r['orn_deg']):>8} "
-                  f"{fmt(r['paper_orn_deg']):>7}   per row: {rows}")
+            print(
+                f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(r['paper_pos_mm']):>7} {fmt(r['orn_deg']):>8} "
+                f"{fmt(r['paper_orn_deg']):>7}   per row: {rows}"
+            )
         print(f"written {out}")
     return 0
 
@@ -159,8 +172,14 @@ def write_samples(robot: str, preset, samples_per_target: int = 10, seed: int = 
     ``results/<preset>/<robot>/samples.json``; returns the report and the path."""
 
     preset = get_preset(preset)
-    report = samples_report(load_model(robot, preset), load_robot(robot), preset,
-                            samples_per_target=samples_per_target, seed=seed, progress=progress)
+    report = samples_report(
+        load_model(robot, preset),
+        load_robot(robot),
+        preset,
+        samples_per_target=samples_per_target,
+        seed=seed,
+        progress=progress,
+    )
     out = results_dir(preset.name, robot) / "samples.json"
     write_json(out, report, indent=2)
     return report, out
@@ -169,11 +188,16 @@ def write_samples(robot: str, preset, samples_per_target: int = 10, seed: int = 
 def _history(args) -> int:
     """Measure every committed checkpoint of the preset's run and write training_history.json per robot."""
     for name in _robots(args.robot):
-        res = run_history_study(name, args.preset, seed=args.seed, reuse_results=not args.recompute,
-                                progress=not args.quiet)
+        res = run_history_study(
+            name, args.preset, seed=args.seed, reuse_results=not args.recompute, progress=not args.quiet
+        )
         held = [sum(bool(v["holds"]) for v in vs) for vs in res["verdicts"]]
-        print(f"{name}: claims holding at steps " + ", ".join(f"{s:,}" for s in res["params"]["steps"]) + ": "
-              + " → ".join(f"{h}/{len(vs)}" for h, vs in zip(held, res["verdicts"])))
+        print(
+            f"{name}: claims holding at steps "
+            + ", ".join(f"{s:,}" for s in res["params"]["steps"])
+            + ": "
+            + " → ".join(f"{h}/{len(vs)}" for h, vs in zip(held, res["verdicts"]))
+        )
         print(f"written {results_dir(args.preset, name) / 'training_history.json'}")
     return 0
 
@@ -182,7 +206,6 @@ def _ablation(args) -> int:
     """Run the training-set-size sweep (cached cells) and write size_ablation.json per robot."""
     import json
     import time
-
 
     robots = _robots(args.robot)
     families = FAMILY_NAMES if args.family == "all" else [args.family]
@@ -194,8 +217,14 @@ def _ablation(args) -> int:
     if slurm is not None and not isinstance(slurm, dict):
         raise CommandError(f"--slurm-params must be a JSON object, got {args.slurm_params!r}")
     t0 = time.perf_counter()
-    sa.run_sweep(todo, executor=args.executor, jobs=args.jobs, progress=not args.quiet, slurm_params=slurm,
-                 slurm_folder=args.slurm_folder)
+    sa.run_sweep(
+        todo,
+        executor=args.executor,
+        jobs=args.jobs,
+        progress=not args.quiet,
+        slurm_params=slurm,
+        slurm_folder=args.slurm_folder,
+    )
     print(f"{len(todo)} cells finished in {time.perf_counter() - t0:.0f} s (cells already cached count as 0)")
     if args.family == "all" and not args.sizes:
         for r in robots:
@@ -208,7 +237,6 @@ def _run(args) -> int:
     """Execute the notebooks with papermill into book/ and build the book."""
     robots = None if args.robot == "all" else [args.robot]
     if args.retrain:
-
         for robot in robots or list(PAPER_ROBOTS):
             run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
             print(f"trained {run_dir / 'ema.pt'}")
@@ -225,43 +253,57 @@ def _book(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-
     parser = argparse.ArgumentParser(
         prog="python -m ikgeo",
         description="ikgeo: executable edition of 'Exploring the Intrinsic Geometry of Diffusion Models "
-                    "with Constrained Inverse Kinematics'.")
+        "with Constrained Inverse Kinematics'.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    fam = sub.add_parser("families", help="list the seven constraint families and their intrinsic dimensions",
-                         description="Print each constraint family's selection vector m, codimension k and the "
-                                     "intrinsic dimension n − rank Dh_c computed for each robot.")
+    fam = sub.add_parser(
+        "families",
+        help="list the seven constraint families and their intrinsic dimensions",
+        description="Print each constraint family's selection vector m, codimension k and the "
+        "intrinsic dimension n − rank Dh_c computed for each robot.",
+    )
     _add_robot(fam, help="robot to compute intrinsic dimensions for")
     _add_seed(fam, 0, "seed of the random on-manifold configurations (default: 0)")
     fam.set_defaults(func=_families)
     dat = sub.add_parser(
-        "data", help="generate the training / evaluation datasets (cached)",
+        "data",
+        help="generate the training / evaluation datasets (cached)",
         description="Sample targets per constraint family, solve analytic IK for every branch, remove "
-                    "near-duplicates and cache the result under $IKGEO_CACHE (default .cache/ikgeo). Prints the "
-                    "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json: "
-                    "counts, configurations per target, the worst error of any configuration against its own "
-                    "target, and the analytic dimension checked against the rank of Dh_c on the data.")
+        "near-duplicates and cache the result under $IKGEO_CACHE (default .cache/ikgeo). Prints the "
+        "per-family counts (beside the paper's totals) and writes results/<preset>/<robot>/dataset.json: "
+        "counts, configurations per target, the worst error of any configuration against its own "
+        "target, and the analytic dimension checked against the rank of Dh_c on the data.",
+    )
     _add_robot(dat)
     _add_preset(dat)
-    dat.add_argument("--split", choices=["train", "eval", "all"], default="all",
-                     help="train: capped training sets; eval: held-out targets with complete solution sets")
+    dat.add_argument(
+        "--split",
+        choices=["train", "eval", "all"],
+        default="all",
+        help="train: capped training sets; eval: held-out targets with complete solution sets",
+    )
     _add_seed(dat, None, "random seed (default: the preset's)")
     dat.add_argument("--quiet", action="store_true", help="no progress bars")
     dat.set_defaults(func=_data)
     tr = sub.add_parser(
-        "train", help="train the diffusion model of one robot (resumable)",
+        "train",
+        help="train the diffusion model of one robot (resumable)",
         description="Train the conditional denoiser on the robot's training set (all seven families, stratified). "
-                    "Writes the robot's run folder, models/<robot>-<preset>/ (models/<robot>-<preset>-w<width>/ for a "
-                    "robot whose run sets its own network, as the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS): "
-                    "ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt (full state, every "
-                    "checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and meta.json. Override the directory root with $IKGEO_MODELS.")
+        "Writes the robot's run folder, models/<robot>-<preset>/ (models/<robot>-<preset>-w<width>/ for a "
+        "robot whose run sets its own network, as the Franka's at cpu: ikgeo.presets.CPU_ROBOT_RUNS): "
+        "ema.pt (EMA weights, what ikgeo.load_model reads), resume.pt (full state, every "
+        "checkpoint_every steps), loss.csv, eval.csv (per-family sample errors) and meta.json. Override the directory root with $IKGEO_MODELS.",
+    )
     _add_robot(tr, allow_all=False)
     _add_preset(tr)
-    tr.add_argument("--resume", action="store_true", help="continue from resume.pt (same weights as an "
-                    "uninterrupted run on the same machine)")
+    tr.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue from resume.pt (same weights as an uninterrupted run on the same machine)",
+    )
     tr.add_argument("--device", default="auto", help="auto (CUDA when present), cpu, or cuda[:i] (default: auto)")
     tr.add_argument("--steps", type=_positive_int, default=None, help="total steps (default: the preset's)")
     tr.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads (default: torch's)")
@@ -269,11 +311,13 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
     tr.set_defaults(func=_train)
     sm = sub.add_parser(
-        "samples", help="median constraint errors of DDIM samples on held-out targets",
+        "samples",
+        help="median constraint errors of DDIM samples on held-out targets",
         description="Draw DDIM samples from the trained model for every held-out target of the eval split, decode "
-                    "them with atan2 and report per family the median position (mm) and orientation (deg) error, "
-                    "beside the paper's jointly-trained model (Table tab:size-sweep-compare). Writes "
-                    "results/<preset>/<robot>/samples.json (keys per family: pos_mm, orn_deg).")
+        "them with atan2 and report per family the median position (mm) and orientation (deg) error, "
+        "beside the paper's jointly-trained model (Table tab:size-sweep-compare). Writes "
+        "results/<preset>/<robot>/samples.json (keys per family: pos_mm, orn_deg).",
+    )
     _add_robot(sm)
     _add_preset(sm, "which trained model")
     sm.add_argument("--samples", type=_positive_int, default=10, help="samples per held-out target (default 10)")
@@ -281,71 +325,107 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--quiet", action="store_true", help="no progress bars")
     sm.set_defaults(func=_samples)
     hi = sub.add_parser(
-        "history", help="measure every committed checkpoint of a run (what more training buys)",
+        "history",
+        help="measure every committed checkpoint of a run (what more training buys)",
         description="Read each checkpoint of the robot's run folder (models/<robot>-<preset>/, or …-w<width>/) "
-                    "from the git history (the same run: robot, preset, data key and model size; sha256 checked), "
-                    "and measure it as the results pages measure the final one: samples.json, the ID study and the interpolation study, then the summary "
-                    "page's tests. Writes results/<preset>/<robot>/training_history.json. Each checkpoint's "
-                    "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) "
-                    "with a record of the code that measured them, and read back while that code is unchanged, so "
-                    "only what the current code has not measured is measured. Outside a git clone only the "
-                    "current checkpoint is measured.")
+        "from the git history (the same run: robot, preset, data key and model size; sha256 checked), "
+        "and measure it as the results pages measure the final one: samples.json, the ID study and the interpolation study, then the summary "
+        "page's tests. Writes results/<preset>/<robot>/training_history.json. Each checkpoint's "
+        "results are kept in results/<preset>/<robot>/history/ (seed 0; other seeds in the cache) "
+        "with a record of the code that measured them, and read back while that code is unchanged, so "
+        "only what the current code has not measured is measured. Outside a git clone only the "
+        "current checkpoint is measured.",
+    )
     _add_robot(hi)
     _add_preset(hi, "which run")
     _add_seed(hi, 0, "seed of the three studies (default 0)")
-    hi.add_argument("--recompute", action="store_true",
-                    help="also recompute the final checkpoint instead of reading the results pages' files")
+    hi.add_argument(
+        "--recompute",
+        action="store_true",
+        help="also recompute the final checkpoint instead of reading the results pages' files",
+    )
     hi.add_argument("--quiet", action="store_true", help="no progress bar")
     hi.set_defaults(func=_history)
     ab = sub.add_parser(
-        "ablation", help="training-set-size ablation: per-family models against N (cached, resumable)",
+        "ablation",
+        help="training-set-size ablation: per-family models against N (cached, resumable)",
         description="Train one per-family model for every (robot, family, N) cell of the preset's N grid on N "
-                    "configurations of that family, and measure its samples on the family's held-out targets. "
-                    "Each cell is cached under $IKGEO_CACHE/ablation (finished cells are skipped, a killed cell "
-                    "resumes from its checkpoint). With every family and the preset's grid, writes "
-                    "results/<preset>/<robot>/size_ablation.json. Slurm example: python -m ikgeo ablation "
-                    "--preset paper --executor slurm --slurm-params '{\"slurm_partition\": \"gpu\", "
-                    "\"gpus_per_node\": 1, \"timeout_min\": 1440}'")
+        "configurations of that family, and measure its samples on the family's held-out targets. "
+        "Each cell is cached under $IKGEO_CACHE/ablation (finished cells are skipped, a killed cell "
+        "resumes from its checkpoint). With every family and the preset's grid, writes "
+        "results/<preset>/<robot>/size_ablation.json. Slurm example: python -m ikgeo ablation "
+        '--preset paper --executor slurm --slurm-params \'{"slurm_partition": "gpu", '
+        '"gpus_per_node": 1, "timeout_min": 1440}\'',
+    )
     _add_preset(ab)
     _add_robot(ab, help="robot(s)")
-    ab.add_argument("--family", choices=["all", *FAMILY_NAMES],
-                    default="all", help="one family only (default: all)")
-    ab.add_argument("--sizes", type=_positive_int, nargs="+", default=None,
-                    help="N values to run instead of the preset's grid (no results file is written)")
-    ab.add_argument("--executor", choices=["local", "slurm"], default="local",
-                    help="local: parallel processes on this machine; slurm: one submitit job per cell")
+    ab.add_argument("--family", choices=["all", *FAMILY_NAMES], default="all", help="one family only (default: all)")
+    ab.add_argument(
+        "--sizes",
+        type=_positive_int,
+        nargs="+",
+        default=None,
+        help="N values to run instead of the preset's grid (no results file is written)",
+    )
+    ab.add_argument(
+        "--executor",
+        choices=["local", "slurm"],
+        default="local",
+        help="local: parallel processes on this machine; slurm: one submitit job per cell",
+    )
     ab.add_argument("--jobs", type=_positive_int, default=2, help="local processes (default 2, one thread each)")
-    ab.add_argument("--slurm-params", default=None, metavar="JSON",
-                    help="submitit executor parameters as JSON (default: timeout_min 1440)")
+    ab.add_argument(
+        "--slurm-params",
+        default=None,
+        metavar="JSON",
+        help="submitit executor parameters as JSON (default: timeout_min 1440)",
+    )
     ab.add_argument("--slurm-folder", default="slurm_logs", help="submitit log folder (default slurm_logs)")
     ab.add_argument("--quiet", action="store_true", help="no progress bar")
     ab.set_defaults(func=_ablation)
     run = sub.add_parser(
-        "run", help="execute the book's notebooks (papermill) and build the book",
+        "run",
+        help="execute the book's notebooks (papermill) and build the book",
         description="Convert notebooks/<section>.md with jupytext, execute each with papermill for each robot into "
-                    "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset; the "
-                    "training-history pages after the others, whose results they reuse), then the summary page "
-                    "once into book/results/summary.ipynb, then build the book with `jupyter-book build . -W` into "
-                    "_build/html.")
+        "book/results/<section>_<robot>.ipynb (reading the committed checkpoints of the preset; the "
+        "training-history pages after the others, whose results they reuse), then the summary page "
+        "once into book/results/summary.ipynb, then build the book with `jupyter-book build . -W` into "
+        "_build/html.",
+    )
     _add_preset(run)
     _add_robot(run, help="robot(s)")
-    run.add_argument("--only", action="append", metavar="SECTION",
-                     help="run only this section (repeatable); sections: " + ", ".join([*book.SECTIONS, *book.ONCE])
-                     + " (summary reads the others' results files)")
-    run.add_argument("--retrain", action="store_true",
-                     help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
-                          "exists; overwrites the robots' run folders under models/) instead of using the committed "
-                          "checkpoints, and re-measure their samples.json (what `samples` writes)")
+    run.add_argument(
+        "--only",
+        action="append",
+        metavar="SECTION",
+        help="run only this section (repeatable); sections: "
+        + ", ".join([*book.SECTIONS, *book.ONCE])
+        + " (summary reads the others' results files)",
+    )
+    run.add_argument(
+        "--retrain",
+        action="store_true",
+        help="first train the preset's models of the robot(s) (continuing from resume.pt where one "
+        "exists; overwrites the robots' run folders under models/) instead of using the committed "
+        "checkpoints, and re-measure their samples.json (what `samples` writes)",
+    )
     run.add_argument("--device", default="auto", help="device for --retrain: auto, cpu or cuda[:i] (default auto)")
-    run.add_argument("--jobs", type=_positive_int, default=None,
-                     help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))")
+    run.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=None,
+        help="notebooks executed at once, each kernel on cores/jobs threads (default: min(2, cores))",
+    )
     steps = run.add_mutually_exclusive_group()
     steps.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
     steps.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
     run.set_defaults(func=_run)
-    book_cmd = sub.add_parser("book", help="build the Jupyter Book into _build/html",
-                          description="Build the book with `jupyter-book build . -W` (a warning fails the build) "
-                                      "from the executed notebooks already in book/.")
+    book_cmd = sub.add_parser(
+        "book",
+        help="build the Jupyter Book into _build/html",
+        description="Build the book with `jupyter-book build . -W` (a warning fails the build) "
+        "from the executed notebooks already in book/.",
+    )
     book_cmd.set_defaults(func=_book)
     return parser
 

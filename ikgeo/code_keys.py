@@ -38,9 +38,13 @@ def _strip(node: ast.AST) -> ast.AST:
         body = getattr(sub, "body", None)
         if not isinstance(body, list):
             continue
-        if (isinstance(sub, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
-                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
-                and isinstance(body[0].value.value, str)):
+        if (
+            isinstance(sub, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+            and body
+            and isinstance(body[0], ast.Expr)
+            and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)
+        ):
             body = body[1:]
         body = [s for s in body if not isinstance(s, (ast.Import, ast.ImportFrom))]
         sub.body = body or [ast.Pass()]
@@ -49,9 +53,14 @@ def _strip(node: ast.AST) -> ast.AST:
 
 def _header(cls: ast.ClassDef) -> ast.ClassDef:
     """A class without its methods: name, bases, decorators and class-level statements (dataclass fields)."""
-    head = ast.ClassDef(name=cls.name, bases=cls.bases, keywords=cls.keywords, decorator_list=cls.decorator_list,
-                        body=[s for s in cls.body if not isinstance(s, (ast.FunctionDef, ast.AsyncFunctionDef))]
-                        or [ast.Pass()], type_params=[])
+    head = ast.ClassDef(
+        name=cls.name,
+        bases=cls.bases,
+        keywords=cls.keywords,
+        decorator_list=cls.decorator_list,
+        body=[s for s in cls.body if not isinstance(s, (ast.FunctionDef, ast.AsyncFunctionDef))] or [ast.Pass()],
+        type_params=[],
+    )
     return ast.fix_missing_locations(head)
 
 
@@ -93,6 +102,7 @@ def _imports_in(node: ast.AST) -> dict[str, str]:
 
 class _Module:
     """One module's top level: its definitions, constants and imports, by name."""
+
     def __init__(self, name: str, tree: ast.Module):
         self.name = name
         self.defs: dict[str, ast.AST] = {}  # qualname → FunctionDef / ClassDef (methods and nested classes too)
@@ -124,6 +134,7 @@ class _Module:
 
 class PackageIndex:
     """Every module of the package, parsed once; resolves names and computes fingerprints."""
+
     def __init__(self, package_dir: Path = PACKAGE_DIR, package: str = PACKAGE):
         self.package = package
         self.modules: dict[str, _Module] = {}
@@ -141,8 +152,9 @@ class PackageIndex:
         node = self.modules[module].defs[qualname]
         return _text(_header(node) if header else node)
 
-    def _resolve(self, module: str, name: str, depth: int = 0,
-                 local: dict[str, str] | None = None) -> tuple[str, str | ast.AST | None]:
+    def _resolve(
+        self, module: str, name: str, depth: int = 0, local: dict[str, str] | None = None
+    ) -> tuple[str, str | ast.AST | None]:
         """What ``name`` read in ``module`` stands for: ("def", "<module>:<qualname>"), ("const", stmt),
         ("module", name), ("outside", dotted name) or ("unknown", None). ``local``: the imports made inside the
         definition itself, which bind names as the module's imports do (so moving an import keeps the answer)."""
@@ -253,8 +265,9 @@ class PackageIndex:
                 if isinstance(node, ast.ClassDef):
                     out.add(self.fingerprint(name, qual, header=True))
             for _, _, stmt in mod.lines:  # module-level statements that may hold lambdas
-                if not isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Import,
-                                         ast.ImportFrom)):
+                if not isinstance(
+                    stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Import, ast.ImportFrom)
+                ):
                     text = "\n".join([_text(stmt), *self._context(name, stmt, set())])
                     out.add(hashlib.sha256(text.encode()).hexdigest()[:16])
         self._all = frozenset(out)

@@ -14,8 +14,18 @@ import json
 import math
 from dataclasses import dataclass, field, fields, replace
 
-__all__ = ["AblationSettings", "DataPreset", "FamilySampling", "ModelConfig", "Preset", "RobotRun", "ScheduleConfig",
-           "TrainConfig", "WidthProbe", "content_hash"]
+__all__ = [
+    "AblationSettings",
+    "DataPreset",
+    "FamilySampling",
+    "ModelConfig",
+    "Preset",
+    "RobotRun",
+    "ScheduleConfig",
+    "TrainConfig",
+    "WidthProbe",
+    "content_hash",
+]
 
 
 @dataclass(frozen=True)
@@ -67,15 +77,21 @@ class TrainConfig:
 
     def __post_init__(self):
         starts = [s for s, _ in self.restarts]
-        if self.restarts and (self.lr_schedule != "cosine" or starts != sorted(set(starts))
-                              or not 0 < starts[0] <= starts[-1] < self.steps):
-            raise ValueError(f"restarts must be increasing start steps in 1…{self.steps - 1} of a cosine schedule, "
-                             f"got {self.restarts!r}")
+        if self.restarts and (
+            self.lr_schedule != "cosine"
+            or starts != sorted(set(starts))
+            or not 0 < starts[0] <= starts[-1] < self.steps
+        ):
+            raise ValueError(
+                f"restarts must be increasing start steps in 1…{self.steps - 1} of a cosine schedule, "
+                f"got {self.restarts!r}"
+            )
         if self.low_t is not None:
             start, t_max, share = self.low_t
             if not (0 <= start < self.steps and t_max >= 1 and 0 < share <= 1):
-                raise ValueError(f"low_t must be (start step in 0…{self.steps - 1}, t_max ≥ 1, share in (0, 1]), "
-                                 f"got {self.low_t!r}")
+                raise ValueError(
+                    f"low_t must be (start step in 0…{self.steps - 1}, t_max ≥ 1, share in (0, 1]), got {self.low_t!r}"
+                )
 
     def lr_at(self, step: int) -> float:
         """Learning rate at optimisation step ``step`` (0-based)."""
@@ -112,6 +128,7 @@ class FamilySampling:
     families (Orientation: the grid ball; Line+Orientation: the 30×30 grid) and SE(3)
     make one fixed set of queries and ignore it.
     """
+
     targets: int
     cap: int | None
     queries: int
@@ -158,6 +175,7 @@ class Preset:
     ``robot_runs``: (robot, :class:`RobotRun`) pairs for the robots whose run departs from ``model`` and
     ``train``; :meth:`for_robot` gives the preset a robot is trained and read with.
     """
+
     name: str
     data: DataPreset
     model: ModelConfig = ModelConfig()
@@ -195,8 +213,11 @@ def content_hash(obj) -> str:
 
 def _hash_payload(obj):
     if hasattr(obj, "__dataclass_fields__"):
-        return {f.name: _hash_payload(getattr(obj, f.name)) for f in fields(obj)
-                if not (f.metadata.get("omit_if_default") and getattr(obj, f.name) == f.default)}
+        return {
+            f.name: _hash_payload(getattr(obj, f.name))
+            for f in fields(obj)
+            if not (f.metadata.get("omit_if_default") and getattr(obj, f.name) == f.default)
+        }
     if isinstance(obj, (list, tuple)):
         return [_hash_payload(v) for v in obj]
     if isinstance(obj, dict):
@@ -212,6 +233,7 @@ class AblationSettings:
     ``train``: every per-family model's network and optimisation; ``samples_per_target``:
     DDIM samples per held-out target of the family for the error medians.
     """
+
     sizes: tuple[int, ...]
     model: ModelConfig
     train: TrainConfig
@@ -230,5 +252,6 @@ class WidthProbe:
     probe is extended a cycle at a time by raising ``steps`` to the next cycle end; each finished cycle end is
     committed, and measured, like the run's.
     """
+
     model: ModelConfig
     steps: int

@@ -24,8 +24,16 @@ import numpy as np
 
 from ikgeo._checks import as_batch, check_rotations
 
-__all__ = ["Family", "FAMILIES", "FAMILY_NAMES", "Constraint", "get_family", "encode_conditions", "pose_errors",
-           "CONDITION_DIM"]
+__all__ = [
+    "Family",
+    "FAMILIES",
+    "FAMILY_NAMES",
+    "Constraint",
+    "get_family",
+    "encode_conditions",
+    "pose_errors",
+    "CONDITION_DIM",
+]
 
 CONDITION_DIM = 15  # 3 position + 6 rotation (two columns of R*) + 6 selection
 
@@ -147,8 +155,9 @@ def pose_errors(family, p: np.ndarray, R: np.ndarray, p_star: np.ndarray, R_star
         current = R[:, :, fam.free_axis]
         target = np.broadcast_to(R_star[..., :, fam.free_axis], current.shape)
         # atan2 of |cross| and dot: accurate at small angles, unlike arccos
-        orn = np.degrees(np.arctan2(np.linalg.norm(np.cross(current, target), axis=1),
-                                    np.einsum("bi,bi->b", current, target)))
+        orn = np.degrees(
+            np.arctan2(np.linalg.norm(np.cross(current, target), axis=1), np.einsum("bi,bi->b", current, target))
+        )
     else:
         orn = np.full(len(p), np.nan)
     return pos, orn

@@ -66,6 +66,7 @@ class Dataset:
     R identity), ``target_condition`` (T,15). For ``eval`` every target's rows are its
     complete solution set.
     """
+
     robot: str
     split: str
     q: np.ndarray
@@ -161,8 +162,9 @@ def _sample_targets(robot, family: str, rng, count: int, heights: np.ndarray | N
         point = sample_shell(rng, count, ws)
         return point, eye, point
     point, R = seed_poses(robot, rng, count)
-    keep = {"orientation": (0, 0, 0), "plane+orientation": (0, 0, 1), "line+orientation": (0, 1, 1),
-            "se3": (1, 1, 1)}[family]
+    keep = {"orientation": (0, 0, 0), "plane+orientation": (0, 0, 1), "line+orientation": (0, 1, 1), "se3": (1, 1, 1)}[
+        family
+    ]
     return point * np.array(keep, dtype=float), R, point
 
 
@@ -208,8 +210,14 @@ def _sample_queries(robot, family: str, data, rng, tp, tR, point, rows: np.ndarr
         psi = np.linspace(0.0, 2 * np.pi, npsi, endpoint=False)
         Rz = Rotation.from_euler("z", psi[:, None]).as_matrix()  # (npsi,3,3)
         shape = (T, nx, npsi)
-        qp = np.stack([np.broadcast_to(x[:, :, None], shape), np.broadcast_to(point[:, 1, None, None], shape),
-                       np.broadcast_to(point[:, 2, None, None], shape)], axis=-1).reshape(-1, 3)
+        qp = np.stack(
+            [
+                np.broadcast_to(x[:, :, None], shape),
+                np.broadcast_to(point[:, 1, None, None], shape),
+                np.broadcast_to(point[:, 2, None, None], shape),
+            ],
+            axis=-1,
+        ).reshape(-1, 3)
         qR = np.broadcast_to((tR[:, None] @ Rz[None])[:, None], shape + (3, 3)).reshape(-1, 3, 3)
     else:  # se3
         nq = 1
@@ -269,9 +277,9 @@ def _solve(robot, qp, qR, owner, chunk: int):
     """Every in-limit solution of the queries, ordered by target, then query, then branch."""
     Qs, ts = [], []
     for start in range(0, len(qp), chunk):
-        Q, idx = robot.ik_batch(qp[start:start + chunk], qR[start:start + chunk])
+        Q, idx = robot.ik_batch(qp[start : start + chunk], qR[start : start + chunk])
         Qs.append(Q)
-        ts.append(owner[start:start + chunk][idx])
+        ts.append(owner[start : start + chunk][idx])
     Q, tgt = np.concatenate(Qs), np.concatenate(ts)
     order = np.argsort(tgt, kind="stable")
     return Q[order], tgt[order]
@@ -298,7 +306,7 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
     bar = tqdm(total=count, desc=f"{robot.name} {split} {family}", unit="target", disable=not progress, leave=False)
     while have < count and drawn < data.max_target_draws * count:
         m = min(data.chunk_targets, count - have)
-        heights = grid[drawn:drawn + m] if grid is not None and drawn + m <= count else None
+        heights = grid[drawn : drawn + m] if grid is not None and drawn + m <= count else None
         tp, tR, point = _sample_targets(robot, family, rng, m, heights)
         drawn += m
         active = np.arange(m)
@@ -342,8 +350,11 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
 def _generate(robot, preset, split: str, seed: int, progress: bool) -> Dataset:
     data = preset.data
     # the paper's arms keep their historical stream indices; another arm gets one from its name
-    robot_index = (sorted(PAPER_ROBOTS).index(robot.name) if robot.name in PAPER_ROBOTS
-                   else 2 + zlib.crc32(robot.name.encode()) % 1_000_000)
+    robot_index = (
+        sorted(PAPER_ROBOTS).index(robot.name)
+        if robot.name in PAPER_ROBOTS
+        else 2 + zlib.crc32(robot.name.encode()) % 1_000_000
+    )
     parts = {k: [] for k in Dataset.ARRAYS}
     offset = 0
     for fi, family in enumerate(FAMILY_NAMES):
@@ -375,8 +386,9 @@ def _library_versions() -> dict[str, str]:
 
 def dataset_key(robot: str, preset, split: str, seed: int) -> str:
     """Cache key: hash of every input of the dataset."""
-    return content_hash({"data": content_hash(preset.data), "robot": robot, "split": split, "seed": seed,
-                         "version": DATA_VERSION})
+    return content_hash(
+        {"data": content_hash(preset.data), "robot": robot, "split": split, "seed": seed, "version": DATA_VERSION}
+    )
 
 
 def _sha256(a: np.ndarray) -> str:
@@ -385,8 +397,9 @@ def _sha256(a: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
 
 
-def build(robot, preset="cpu", split: str = "train", seed: int | None = None, *, progress: bool = True,
-          use_cache: bool = True) -> Dataset:
+def build(
+    robot, preset="cpu", split: str = "train", seed: int | None = None, *, progress: bool = True, use_cache: bool = True
+) -> Dataset:
     """The dataset of ``robot`` ('ur5', 'panda' or a Robot) at ``preset`` for ``split``.
 
     ``split``: 'train' (capped per-target sets) or 'eval' (held-out targets, complete
@@ -426,16 +439,23 @@ def _savez(path: Path, arrays: dict) -> None:
         np.savez(f, **arrays)
 
 
-def _generate_and_write(robot, preset, split: str, seed: int, key: str, npz: Path, manifest: Path,
-                        progress: bool) -> Dataset:
+def _generate_and_write(
+    robot, preset, split: str, seed: int, key: str, npz: Path, manifest: Path, progress: bool
+) -> Dataset:
     ds = _generate(robot, preset, split, seed, progress)
     arrays = {k: getattr(ds, k) for k in Dataset.ARRAYS}
     atomic_write(npz, lambda tmp: _savez(tmp, arrays))
     meta = {
-        "robot": robot.name, "split": split, "preset": preset.name, "seed": seed, "key": key,
-        "data_version": DATA_VERSION, "counts": ds.counts(),
+        "robot": robot.name,
+        "split": split,
+        "preset": preset.name,
+        "seed": seed,
+        "key": key,
+        "data_version": DATA_VERSION,
+        "counts": ds.counts(),
         "targets": {name: int((ds.target_family == i).sum()) for i, name in enumerate(FAMILY_NAMES)},
-        "sha256": {k: _sha256(v) for k, v in arrays.items()}, "libraries": _library_versions(),
+        "sha256": {k: _sha256(v) for k, v in arrays.items()},
+        "libraries": _library_versions(),
     }
     write_json(manifest, meta, indent=2)
     return ds

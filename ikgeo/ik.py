@@ -74,8 +74,10 @@ class AnalyticIK:
             self.q7_grid = None
             self._eaik = eaik_solver(robot)
             if not self._eaik.has_known_decomposition():
-                raise NotImplementedError(f"EAIK knows no closed-form decomposition of {robot.name!r}'s chain "
-                                          "(it needs e.g. a spherical wrist or three parallel axes)")
+                raise NotImplementedError(
+                    f"EAIK knows no closed-form decomposition of {robot.name!r}'s chain "
+                    "(it needs e.g. a spherical wrist or three parallel axes)"
+                )
         else:  # pragma: no cover - a new redundant arm needs its own closed form
             raise NotImplementedError(f"no analytic IK for redundant arm {robot.name!r}")
 
@@ -97,8 +99,8 @@ class AnalyticIK:
                 raise ValueError("q7 contains NaN or inf")
         Qs, idxs = [], []
         for s in range(0, len(owner), _PANDA_CHUNK):
-            o = owner[s:s + _PANDA_CHUNK]
-            Q, i = ik_panda.solve_locked_q7(p[o], R[o], q7v[s:s + _PANDA_CHUNK], self.robot.lower, self.robot.upper)
+            o = owner[s : s + _PANDA_CHUNK]
+            Q, i = ik_panda.solve_locked_q7(p[o], R[o], q7v[s : s + _PANDA_CHUNK], self.robot.lower, self.robot.upper)
             Qs.append(Q)
             idxs.append(o[i])
         return np.concatenate(Qs), np.concatenate(idxs)

@@ -20,8 +20,13 @@ import numpy as np
 
 D1, D3, D5, A4, A7, D_FLANGE = 0.333, 0.316, 0.384, 0.0825, 0.088, 0.107
 DH = (  # (a, d, alpha) per joint, then the flange
-    (0.0, D1, 0.0), (0.0, 0.0, -np.pi / 2), (0.0, D3, np.pi / 2), (A4, 0.0, np.pi / 2),
-    (-A4, D5, -np.pi / 2), (0.0, 0.0, np.pi / 2), (A7, 0.0, np.pi / 2),
+    (0.0, D1, 0.0),
+    (0.0, 0.0, -np.pi / 2),
+    (0.0, D3, np.pi / 2),
+    (A4, 0.0, np.pi / 2),
+    (-A4, D5, -np.pi / 2),
+    (0.0, 0.0, np.pi / 2),
+    (A7, 0.0, np.pi / 2),
 )
 
 # Elbow: |S − W|² = L1² + L2² − 2 (A cos q4 + B sin q4)

@@ -14,8 +14,19 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["REPO", "atomic_write", "cache_dir", "model_dir", "models_root", "read_results", "results_dir", "run_dir",
-           "write_json", "write_results", "writable_dir"]
+__all__ = [
+    "REPO",
+    "atomic_write",
+    "cache_dir",
+    "model_dir",
+    "models_root",
+    "read_results",
+    "results_dir",
+    "run_dir",
+    "write_json",
+    "write_results",
+    "writable_dir",
+]
 
 REPO = Path(__file__).resolve().parent.parent
 _UMASK = os.umask(0)
@@ -57,8 +68,9 @@ def writable_dir(path: Path, variable: str = "IKGEO_CACHE") -> Path:
         with tempfile.NamedTemporaryFile(dir=path):
             pass
     except OSError as e:
-        raise ValueError(f"directory {path} is not writable ({e.strerror}); set {variable} to a writable "
-                         f"directory") from None
+        raise ValueError(
+            f"directory {path} is not writable ({e.strerror}); set {variable} to a writable directory"
+        ) from None
     return path
 
 

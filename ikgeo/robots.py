@@ -42,6 +42,7 @@ class RobotSpec:
     ``label`` are used by the figures; ``locked_joints`` are removed from the model at 0
     (e.g. gripper fingers).
     """
+
     name: str
     urdf: str  # path inside example-robot-data's ``robots/`` folder, or an absolute path
     ee_frame: str
@@ -115,6 +116,7 @@ class Robot:
     Attributes: ``name``, ``n`` (joints), ``lower`` / ``upper`` (n,) joint limits in rad,
     ``ee_frame``, ``spec`` (the :class:`RobotSpec`), ``model`` (the Pinocchio model).
     """
+
     def __init__(self, spec: RobotSpec):
         self.spec = spec
         self.name = spec.name
@@ -130,14 +132,19 @@ class Robot:
         self.lower = np.array(model.lowerPositionLimit, dtype=float)
         self.upper = np.array(model.upperPositionLimit, dtype=float)
         # joints whose limits reach outside (-π, π] yet span < 2π need a 2π shift in wrap()
-        self._wide_joints = [j for j in range(self.n)
-                             if (self.lower[j] < -np.pi or self.upper[j] > np.pi) and self.upper[j] - self.lower[j] < 2 * np.pi]
+        self._wide_joints = [
+            j
+            for j in range(self.n)
+            if (self.lower[j] < -np.pi or self.upper[j] > np.pi) and self.upper[j] - self.lower[j] < 2 * np.pi
+        ]
         self.ee_frame_id = model.getFrameId(spec.ee_frame)
         if self.ee_frame_id >= len(model.frames):
             raise ValueError(f"frame {spec.ee_frame!r} not in {spec.urdf}")
         # Serial chain: joint j (1..n) has parent j-1; frame attached to joint n.
-        self._placements = [(np.array(model.jointPlacements[j].rotation), np.array(model.jointPlacements[j].translation))
-                            for j in range(1, model.njoints)]
+        self._placements = [
+            (np.array(model.jointPlacements[j].rotation), np.array(model.jointPlacements[j].translation))
+            for j in range(1, model.njoints)
+        ]
         self._axes = []
         for j in range(1, model.njoints):
             short = model.joints[j].shortname()
@@ -208,7 +215,9 @@ class Robot:
             col = w[..., j]
             for shift in (2 * np.pi, -2 * np.pi):
                 alt = col + shift
-                better = ((col < self.lower[j]) | (col > self.upper[j])) & (alt >= self.lower[j]) & (alt <= self.upper[j])
+                better = (
+                    ((col < self.lower[j]) | (col > self.upper[j])) & (alt >= self.lower[j]) & (alt <= self.upper[j])
+                )
                 col = np.where(better, alt, col)
             w[..., j] = col
         return w
@@ -294,4 +303,3 @@ def load_plugins() -> list[str]:
     for name in names:
         importlib.import_module(name)
     return names
-

@@ -38,8 +38,12 @@ def _toc_files(node) -> list[str]:
 def built(tmp_path_factory):
     out = tmp_path_factory.mktemp("book")
     jb = str(Path(sys.executable).with_name("jupyter-book"))
-    proc = subprocess.run([jb, "build", str(REPO), "--path-output", str(out), "-W", "--keep-going"], cwd=REPO,
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [jb, "build", str(REPO), "--path-output", str(out), "-W", "--keep-going"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
     return out / "_build" / "html", proc
 
 
@@ -99,9 +103,19 @@ def served(built):
 
 
 def _chromium(*args, tmp):
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-             "--disable-background-networking", "--disable-component-update", "--disable-sync",
-             f"--user-data-dir={tmp / 'profile'}", "--virtual-time-budget=20000", "--window-size=1280,4000"]
+    flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={tmp / 'profile'}",
+        "--virtual-time-budget=20000",
+        "--window-size=1280,4000",
+    ]
     return subprocess.run([CHROMIUM, *flags, *args], capture_output=True, text=True, timeout=180)
 
 

@@ -18,10 +18,17 @@ from ikgeo.paths import REPO
 BOOK = REPO / "book" / "results"
 # the two pages that need a robot's training split apart, so that two test workers (make test) rarely wait for
 # each other's dataset build (xdist hands out the multi-test modules first, then these one by one in this order)
-CI_PAGES = ["dataset_panda.ipynb", "dataset_ur5.ipynb", "intrinsic_dimension_ur5.ipynb", "diffusion_ur5.ipynb",
-            "diffusion_panda.ipynb",
-            "size_ablation_ur5.ipynb", "size_ablation_panda.ipynb",
-            "training_history_ur5.ipynb", "training_history_panda.ipynb"]
+CI_PAGES = [
+    "dataset_panda.ipynb",
+    "dataset_ur5.ipynb",
+    "intrinsic_dimension_ur5.ipynb",
+    "diffusion_ur5.ipynb",
+    "diffusion_panda.ipynb",
+    "size_ablation_ur5.ipynb",
+    "size_ablation_panda.ipynb",
+    "training_history_ur5.ipynb",
+    "training_history_panda.ipynb",
+]
 # dataset splits a page needs besides the held-out one (built and cached before it runs)
 SPLITS = {"dataset": ["train"], "diffusion": ["train"]}
 # results a page reads rather than recomputes (the size ablation's sweep takes about an hour, and its page
@@ -32,8 +39,13 @@ READS = {"size_ablation": ["size_ablation.json"], "training_history": ["training
 
 def _nbval(nb, results):
     env = {**os.environ, "IKGEO_RESULTS": str(results)}
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env",
-                           "-p", "no:cacheprovider", str(nb)], cwd=REPO, env=env, capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "--nbval", "--nbval-current-env", "-p", "no:cacheprovider", str(nb)],
+        cwd=REPO,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
 
 

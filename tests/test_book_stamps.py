@@ -51,14 +51,19 @@ def test_page_matches_committed_files(page):
     for name, sha in stamps:
         path = REPO / "results" / name
         assert path.exists(), f"{page} was executed against {name}, which is not committed; {fix}"
-        assert _sha(path) == sha, f"{page} was executed against another {name} (sha256 {sha}…, now {_sha(path)}…); {fix}"
+        assert _sha(path) == sha, (
+            f"{page} was executed against another {name} (sha256 {sha}…, now {_sha(path)}…); {fix}"
+        )
     robot = page.removesuffix(".ipynb").rsplit("_", 1)[-1]
     for run, sha, step in CHECKPOINT.findall(text):
         if robot in ROBOTS:  # a robot's page reads that robot's current run, not a run it replaced
-            assert run == run_dir(robot, get_preset("cpu")).name, f"{page} was executed with {run}, not the {robot}'s run; {fix}"
+            assert run == run_dir(robot, get_preset("cpu")).name, (
+                f"{page} was executed with {run}, not the {robot}'s run; {fix}"
+            )
         meta = json.loads((REPO / "models" / run / "meta.json").read_text())
-        assert (meta["ema_sha256"][:12], meta["steps"]) == (sha, int(step)), \
+        assert (meta["ema_sha256"][:12], meta["steps"]) == (sha, int(step)), (
             f"{page} was executed with another {run} checkpoint (step {step}); {fix}"
+        )
 
 
 def test_stamp_detects_a_changed_file(tmp_path, monkeypatch):

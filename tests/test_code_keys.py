@@ -38,7 +38,7 @@ def test_comments_docstrings_and_line_breaks_keep_the_fingerprint(package):
     text = (root / "analysis/interpolation.py").read_text()
     start = text.index("def select_pairs(")
     doc = text.index('"""', start)
-    edit("analysis/interpolation.py", text[doc:doc + 3], '"""Reworded. ')
+    edit("analysis/interpolation.py", text[doc : doc + 3], '"""Reworded. ')
     assert _fingerprint(root) == before
 
 
@@ -46,7 +46,7 @@ def test_a_change_to_the_code_changes_the_fingerprint(package):
     root, edit = package
     before = _fingerprint(root)
     text = (root / "analysis/interpolation.py").read_text()
-    body = text[text.index("def select_pairs("):]
+    body = text[text.index("def select_pairs(") :]
     line = next(ln for ln in body.splitlines()[1:] if ln.strip().startswith("return"))
     edit("analysis/interpolation.py", line, line + " if True else None")
     assert _fingerprint(root) != before
@@ -70,23 +70,27 @@ def test_moving_a_function_to_another_module_keeps_its_fingerprint(package):
     before = PackageIndex(root).fingerprint("ikgeo.constraints", "get_family")
     text = (root / "constraints.py").read_text()
     start = text.index("def get_family(")
-    end = text.index("\ndef ", start + 1) if "\ndef " in text[start + 1:] else len(text)
+    end = text.index("\ndef ", start + 1) if "\ndef " in text[start + 1 :] else len(text)
     source = text[start:end]
     (root / "constraints.py").write_text(text[:start] + text[end:])
-    (root / "family_lookup.py").write_text("import numpy as np\n\n"
-                                           "from ikgeo.constraints import _FAMILY_LIST, FAMILIES, FAMILY_NAMES, Family"
-                                           "\n\n\n" + source)
+    (root / "family_lookup.py").write_text(
+        "import numpy as np\n\n"
+        "from ikgeo.constraints import _FAMILY_LIST, FAMILIES, FAMILY_NAMES, Family"
+        "\n\n\n" + source
+    )
     assert PackageIndex(root).fingerprint("ikgeo.family_lookup", "get_family") == before
 
 
 def test_rebinding_a_name_to_other_code_changes_the_fingerprint(package):
     root, edit = package
     before = _fingerprint(root, "ikgeo.analysis.interp_study", "run_interpolation_study")
-    edit("analysis/interp_study.py", "from ikgeo.analysis.interpolation import ",
-         "from ikgeo.analysis.interpolation import diagnostics as _unused\nfrom ikgeo.analysis.interpolation import ")
+    edit(
+        "analysis/interp_study.py",
+        "from ikgeo.analysis.interpolation import ",
+        "from ikgeo.analysis.interpolation import diagnostics as _unused\nfrom ikgeo.analysis.interpolation import ",
+    )
     assert _fingerprint(root, "ikgeo.analysis.interp_study", "run_interpolation_study") == before  # unused: same
-    edit("analysis/interp_study.py", "from ikgeo.analysis.interpolation import diagnostics as _unused\n",
-         "")
+    edit("analysis/interp_study.py", "from ikgeo.analysis.interpolation import diagnostics as _unused\n", "")
     edit("analysis/interp_study.py", "import numpy as np", "import numpy as np\nfrom numpy import median as np_median")
     assert _fingerprint(root, "ikgeo.analysis.interp_study", "run_interpolation_study") == before
     edit("analysis/interp_study.py", "\nimport numpy as np\n", "\nimport numpy.ma as np\n")  # np is now another module

@@ -16,8 +16,15 @@ def _on_manifold(robot, family, rng, count=40):
 
 
 def test_families_match_selection_table():
-    assert list(ikgeo.FAMILIES) == ["plane", "line", "position", "orientation", "plane+orientation",
-                                    "line+orientation", "se3"]
+    assert list(ikgeo.FAMILIES) == [
+        "plane",
+        "line",
+        "position",
+        "orientation",
+        "plane+orientation",
+        "line+orientation",
+        "se3",
+    ]
     ref = paper_reference()["constraint_definitions"]
     for name, fam in ikgeo.FAMILIES.items():
         assert "".join(map(str, fam.m[:3])) + "|" + "".join(map(str, fam.m[3:])) == ref[name]["m"]
@@ -61,8 +68,10 @@ def test_intrinsic_dimensions_reproduce_paper_table(robot, rng):
     q = robot.random_configurations(30, rng)
     p, R = robot.fk(q)
     for name in ikgeo.FAMILIES:
-        ranks = [np.linalg.matrix_rank(ikgeo.Constraint(name, p[i], R[i]).jacobian(robot, q[i]), tol=1e-6)
-                 for i in range(len(q))]
+        ranks = [
+            np.linalg.matrix_rank(ikgeo.Constraint(name, p[i], R[i]).jacobian(robot, q[i]), tol=1e-6)
+            for i in range(len(q))
+        ]
         computed = robot.n - int(np.median(ranks))
         assert computed == reported[name], name
         assert computed == ikgeo.FAMILIES[name].intrinsic_dimension(robot.n)
@@ -76,6 +85,7 @@ def test_errors_units(rng):
     pos, orn = c.errors(ur5, q)
     assert pos[0] == pytest.approx(5.0, abs=1e-9)  # mm
     from scipy.spatial.transform import Rotation
+
     c = ikgeo.Constraint("orientation", p, R @ Rotation.from_rotvec([0, 0, np.radians(7)]).as_matrix())
     assert c.errors(ur5, q)[1][0] == pytest.approx(7.0, abs=1e-9)  # degrees
     # line+orientation ignores rotation about e_z but sees a tilt of the z axis

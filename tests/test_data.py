@@ -21,8 +21,11 @@ def cache(tmp_path, monkeypatch):
 
 @pytest.fixture(scope="module")
 def smoke_sets():
-    return {(r, s): data.build(r, "smoke", s, progress=False, use_cache=False)
-            for r in ("ur5", "panda") for s in data.SPLITS}
+    return {
+        (r, s): data.build(r, "smoke", s, progress=False, use_cache=False)
+        for r in ("ur5", "panda")
+        for s in data.SPLITS
+    }
 
 
 @pytest.mark.parametrize("robot_name", ["ur5", "panda"])
@@ -38,8 +41,9 @@ def test_every_row_satisfies_its_target(smoke_sets, robot_name, split):
         assert len(Q) > 0
         c = ds.constraint(t)
         assert np.abs(c.residual(robot, Q)).max() < 1e-9
-        np.testing.assert_allclose(ds.condition[ds.target == t], np.broadcast_to(c.encode(robot), (len(Q), 15)),
-                                   atol=1e-6)
+        np.testing.assert_allclose(
+            ds.condition[ds.target == t], np.broadcast_to(c.encode(robot), (len(Q), 15)), atol=1e-6
+        )
         assert (ds.family[ds.target == t] == ds.target_family[t]).all()
 
 
@@ -136,8 +140,10 @@ def test_concurrent_builds_generate_once(cache, monkeypatch):
 
     monkeypatch.setattr(data, "_generate", slow_generate)
     out = {}
-    threads = [threading.Thread(target=lambda i=i: out.__setitem__(i, data.build("ur5", "smoke", "eval", progress=False)))
-               for i in range(2)]
+    threads = [
+        threading.Thread(target=lambda i=i: out.__setitem__(i, data.build("ur5", "smoke", "eval", progress=False)))
+        for i in range(2)
+    ]
     for t in threads:
         t.start()
     for t in threads:
@@ -167,13 +173,16 @@ def test_paper_preset_is_the_papers_table():
     assert (paper.id_targets, paper.id_samples_per_target, paper.eval_targets) == (15, 5, 30)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"preset": "tiny"}, "preset must be one of"),
-    ({"robot": "kuka"}, "robot must be one of"),
-    ({"split": "test"}, "split must be one of"),
-    ({"seed": 1.5}, "seed must be an integer"),
-    ({"seed": "0"}, "seed must be an integer"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"preset": "tiny"}, "preset must be one of"),
+        ({"robot": "kuka"}, "robot must be one of"),
+        ({"split": "test"}, "split must be one of"),
+        ({"seed": 1.5}, "seed must be an integer"),
+        ({"seed": "0"}, "seed must be an integer"),
+    ],
+)
 def test_bad_input(cache, kwargs, match):
     args = {"robot": "ur5", "preset": "smoke", "split": "train", "seed": 0} | kwargs
     with pytest.raises(ValueError, match=match):

@@ -68,8 +68,9 @@ def test_flange_radius_height_draws_training_configurations(smoke_train):
     assert np.array_equal(r, again[0]) and np.array_equal(z, again[1])  # the seed fixes the draw
     p, _ = ikgeo.load_robot("panda").fk(smoke_train.q)
     r_all, z_all = flange_radius_height("panda", smoke_train, 10 * len(smoke_train.q), seed=3)  # more than there are
-    assert np.allclose(np.sort(r_all), np.sort(np.hypot(p[:, 0], p[:, 1]))) and np.allclose(np.sort(z_all),
-                                                                                          np.sort(p[:, 2]))
+    assert np.allclose(np.sort(r_all), np.sort(np.hypot(p[:, 0], p[:, 1]))) and np.allclose(
+        np.sort(z_all), np.sort(p[:, 2])
+    )
     with pytest.raises(ValueError, match="flange_samples must be a positive integer, got 0"):
         flange_radius_height("panda", smoke_train, 0, seed=3)
 

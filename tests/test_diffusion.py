@@ -159,8 +159,15 @@ def test_relabelled_run_resumes_the_state_it_was_trained_as(models, tmp_path):
     import shutil
 
     full = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "full")
-    part = train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "part", steps=20,
-                 identity_extra={"width_probe": "as trained"})
+    part = train(
+        "ur5",
+        "smoke",
+        device="cpu",
+        progress=False,
+        out_dir=tmp_path / "part",
+        steps=20,
+        identity_extra={"width_probe": "as trained"},
+    )
     shutil.copytree(part, tmp_path / "other")
     with pytest.raises(ValueError, match="different run"):
         train("ur5", "smoke", device="cpu", progress=False, out_dir=tmp_path / "other", resume=True)
@@ -193,7 +200,10 @@ def test_per_robot_runs_of_a_preset():
     assert content_hash(ur5) == content_hash(dataclasses.replace(cpu, robot_runs=()))  # omitted while empty
     assert panda.model.width == 384 and panda.train == cpu.train.cut_at(panda.train.steps)
     assert run_dir("ur5", cpu).name == "ur5-cpu" and run_dir("panda", cpu).name == "panda-cpu-w384"
-    assert ikgeo.build_denoiser("panda", "cpu").config.width == 384 and ikgeo.build_denoiser("ur5", "cpu").config.width == 256
+    assert (
+        ikgeo.build_denoiser("panda", "cpu").config.width == 384
+        and ikgeo.build_denoiser("ur5", "cpu").config.width == 256
+    )
 
 
 def test_trained_model_loads_and_uses_condition(models):

@@ -14,8 +14,15 @@ import pytest
 import ikgeo
 from ikgeo.robots import ROBOTS, RobotSpec, _load, register_robot
 
-SPEC = {"name": "ur10", "urdf": "ur_description/urdf/ur10_robot.urdf", "ee_frame": "tool0", "locked_joints": (),
-        "workspace": (0.30, 1.10, -0.20, 1.20), "colour": "#7A5C12", "label": "UR10"}
+SPEC = {
+    "name": "ur10",
+    "urdf": "ur_description/urdf/ur10_robot.urdf",
+    "ee_frame": "tool0",
+    "locked_joints": (),
+    "workspace": (0.30, 1.10, -0.20, 1.20),
+    "colour": "#7A5C12",
+    "label": "UR10",
+}
 PLUGIN = f"""
 from ikgeo import RobotSpec, register_robot
 
@@ -86,13 +93,26 @@ def test_registered_arm_trains_and_renders_a_results_page(ur10, plugin_env):
     from ikgeo.diffusion.train import train
 
     train("ur10", "smoke", device="cpu", progress=False)
-    paths = book.execute(["intrinsic_dimension"], ["ur10"], "smoke", out_dir=plugin_env / "book", progress=False,
-                         parameters={"baseline_samples": 20, "t": 10, "K": 30})
+    paths = book.execute(
+        ["intrinsic_dimension"],
+        ["ur10"],
+        "smoke",
+        out_dir=plugin_env / "book",
+        progress=False,
+        parameters={"baseline_samples": 20, "t": 10, "K": 30},
+    )
     assert paths[0].name == "intrinsic_dimension_ur10.ipynb"
     res = json.loads((plugin_env / "results" / "smoke" / "ur10" / "intrinsic_dim.json").read_text())
     ids = {f: e["analytic_id"] for f, e in res["families"].items()}
-    assert ids == {"plane": 5, "line": 4, "position": 3, "orientation": 3, "plane+orientation": 2,
-                   "line+orientation": 2, "se3": 0}  # a 6-joint arm: n − k, as for the UR5
+    assert ids == {
+        "plane": 5,
+        "line": 4,
+        "position": 3,
+        "orientation": 3,
+        "plane+orientation": 2,
+        "line+orientation": 2,
+        "se3": 0,
+    }  # a 6-joint arm: n − k, as for the UR5
     page = paths[0].read_text()
     assert "UR10" in page and "Traceback" not in page
 

@@ -63,7 +63,8 @@ def test_ur5_matches_ur_analytic_ik(rng):
     base = np.asarray(ur_analytic_ik.ur5.forward_kinematics(*q[0])) @ np.linalg.inv(_homogeneous(p[0], R[0]))
     for i in range(1, 20):
         np.testing.assert_allclose(
-            np.asarray(ur_analytic_ik.ur5.forward_kinematics(*q[i])), base @ _homogeneous(p[i], R[i]), atol=1e-9)
+            np.asarray(ur_analytic_ik.ur5.forward_kinematics(*q[i])), base @ _homogeneous(p[i], R[i]), atol=1e-9
+        )
     Q, idx = ur5.ik_batch(p, R)
     for i in range(N_POSES):
         theirs = np.asarray(ur_analytic_ik.ur5.inverse_kinematics(base @ _homogeneous(p[i], R[i]))).reshape(-1, 6)

@@ -79,8 +79,17 @@ def test_diagnostics_shapes_and_ranges(smoke_model):
         pairs, _ = itp.select_pairs(sols)
         out = itp.diagnostics(smoke_model, ur5, ev.constraint(se3), pairs, ev.target_condition[se3], 10, n_alpha=3)
         assert np.isnan(out["tau"]).all()  # k = n: no tangent space
-    out = itp.diagnostics(smoke_model, ur5, ev.constraint(t), pos_pairs[:1], ev.target_condition[t],
-                          10, n_alpha=3, mode="slerp", derivatives=False)
+    out = itp.diagnostics(
+        smoke_model,
+        ur5,
+        ev.constraint(t),
+        pos_pairs[:1],
+        ev.target_condition[t],
+        10,
+        n_alpha=3,
+        mode="slerp",
+        derivatives=False,
+    )
     assert out["pos_mm"].shape == (1, 3) and "rho" not in out
 
 

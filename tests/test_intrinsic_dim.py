@@ -76,15 +76,26 @@ def test_gap_rule_examples_from_the_paper():
     assert gap_estimate(np.array([line]), dagger=True)[0] == 4
 
 
-@pytest.mark.parametrize("kwargs, match", [({"t": 0}, "t must be an integer in 1…99"),
-                                            ({"t": 100}, "t must be"), ({"t": 2.5}, "t must be"),
-                                            ({"K": 0}, "K must be a positive integer")])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"t": 0}, "t must be an integer in 1…99"),
+        ({"t": 100}, "t must be"),
+        ({"t": 2.5}, "t must be"),
+        ({"K": 0}, "K must be a positive integer"),
+    ],
+)
 def test_bad_t_and_K(kwargs, match):
     s = Schedule()
     model = SubspaceGaussianEps(torch.eye(3, dtype=torch.float64)[:, :1], s)
     with pytest.raises(ValueError, match=match):
-        score_svd(model, s, torch.zeros(1, 3, dtype=torch.float64), torch.zeros(1, 15, dtype=torch.float64),
-                  **({"t": 15, "K": 10} | kwargs))
+        score_svd(
+            model,
+            s,
+            torch.zeros(1, 3, dtype=torch.float64),
+            torch.zeros(1, 15, dtype=torch.float64),
+            **({"t": 15, "K": 10} | kwargs),
+        )
 
 
 @pytest.mark.parametrize("n, k", [(7, 4), (6, 2), (6, 6)])
@@ -117,7 +128,7 @@ def test_score_anatomy_recovers_known_strengths(n, k):
         used = 0
         for amp, basis in blocks:
             m = basis.shape[1]
-            S[b] += amp * basis @ Z[used:used + m]
+            S[b] += amp * basis @ Z[used : used + m]
             used += m
     a = score_anatomy(S, q, D, std)
     np.testing.assert_allclose(a["off_torus"], 9.0, rtol=1e-9)

@@ -33,8 +33,15 @@ def smoke(tmp_path_factory):
 
 def test_studies_accept_another_model(smoke):
     other = dataclasses.replace(smoke, denoiser=Wrapped(smoke.denoiser))
-    kw = {"t": 10, "K": 30, "baseline_samples": 20, "t_sweep": (5, 10), "K_sweep": (8, 30), "write": False,
-          "progress": False}
+    kw = {
+        "t": 10,
+        "K": 30,
+        "baseline_samples": 20,
+        "t_sweep": (5, 10),
+        "K_sweep": (8, 30),
+        "write": False,
+        "progress": False,
+    }
     a, b = run_id_study("ur5", "smoke", **kw), run_id_study("ur5", "smoke", model=other, **kw)
     assert json.dumps(a["families"]) == json.dumps(b["families"])  # (NaN-safe: NaN != NaN)
     # … and the model passed is the one analysed: a different network gives different scores
@@ -50,8 +57,15 @@ def test_id_estimates_do_not_depend_on_what_ran_before_them(smoke):
     """Each family's draws are its own: other sweep lists leave every estimate and redraw unchanged (with one
     generator shared by the whole study, they changed the draws of every later family), and a sweep point at the
     study's own t or K repeats its estimate."""
-    kw = {"t": 10, "K": 30, "baseline_samples": 20, "spread_draws": 2, "model": smoke, "write": False,
-          "progress": False}
+    kw = {
+        "t": 10,
+        "K": 30,
+        "baseline_samples": 20,
+        "spread_draws": 2,
+        "model": smoke,
+        "write": False,
+        "progress": False,
+    }
     a = run_id_study("ur5", "smoke", t_sweep=(5, 10), K_sweep=(8, 30), **kw)
     b = run_id_study("ur5", "smoke", t_sweep=(10, 40, 60), K_sweep=(30,), **kw)
     for fam, e in a["families"].items():
@@ -61,7 +75,9 @@ def test_id_estimates_do_not_depend_on_what_ran_before_them(smoke):
             assert a["t_sweep"]["families"][fam][key][1]["median"] == e[key], (fam, key)
             assert b["K_sweep"]["families"][fam][key][0]["median"] == e[key], (fam, key)
         assert len(e["seed_spread"]["score_svd_dagger"]) == 2
-        assert e["seed_spread"]["exact_draws"] == sum(v == e["analytic_id"] for v in e["seed_spread"]["score_svd_dagger"])
+        assert e["seed_spread"]["exact_draws"] == sum(
+            v == e["analytic_id"] for v in e["seed_spread"]["score_svd_dagger"]
+        )
     with pytest.raises(ValueError, match="spread_draws must be ≥ 0"):
         run_id_study("ur5", "smoke", **{**kw, "spread_draws": -1})
 

@@ -45,7 +45,7 @@ def test_exact_start_latents_mix_a_solution_with_the_noise():
     assert torch.equal(exact_start_latents(sets, norm, 0.0, eps, rng), eps)
     clean = norm.decode(exact_start_latents(sets, norm, 1.0, eps, rng)).double().numpy()
     for i, sol in enumerate(sets):  # every clean start is one of its own target's solutions
-        d = np.abs(np.angle(np.exp(1j * (clean[4 * i:4 * i + 4, None] - sol[None])))).max(axis=2)
+        d = np.abs(np.angle(np.exp(1j * (clean[4 * i : 4 * i + 4, None] - sol[None])))).max(axis=2)
         assert (d.min(axis=1) < 1e-5).all()
 
 
@@ -68,8 +68,9 @@ def test_heldout_column_is_the_sample_error_table(smoke_env):
 
     res = run_model_study("ur5", "smoke", samples_per_target=3, train_targets=2, seed=4, progress=False)
     tm = ikgeo.load_model("ur5", "smoke")
-    table = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, ikgeo.load_robot("ur5"), "smoke",
-                          samples_per_target=3, seed=4)
+    table = sample_errors(
+        tm.denoiser, tm.normalizer, tm.schedule, ikgeo.load_robot("ur5"), "smoke", samples_per_target=3, seed=4
+    )
     for fam in FAMILY_NAMES:
         for metric in ("pos_mm", "orn_deg"):
             got = res["families"][fam]["heldout"][metric]

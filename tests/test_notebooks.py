@@ -9,13 +9,19 @@ from conftest import smoke_environment
 from ikgeo import book
 
 # small papermill parameters per section, so each smoke page runs in seconds
-SMOKE_PARAMETERS = {"dataset": {"rank_samples": 3, "flange_samples": 500},
-                    "diffusion": {"train_targets": 2, "samples_per_target": 2},
-                    "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30, "spread_draws": 5},
-                    "interpolation": {"targets": 2, "n_alpha": 3}, "size_ablation": {"jobs": 1},
-                    "training_history": {"study_parameters": {
-                        "intrinsic_dim": {"baseline_samples": 20, "t_sweep": [5, 15], "K_sweep": [10, 30]},
-                        "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": [5, 10]}}}}
+SMOKE_PARAMETERS = {
+    "dataset": {"rank_samples": 3, "flange_samples": 500},
+    "diffusion": {"train_targets": 2, "samples_per_target": 2},
+    "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30, "spread_draws": 5},
+    "interpolation": {"targets": 2, "n_alpha": 3},
+    "size_ablation": {"jobs": 1},
+    "training_history": {
+        "study_parameters": {
+            "intrinsic_dim": {"baseline_samples": 20, "t_sweep": [5, 15], "K_sweep": [10, 30]},
+            "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": [5, 10]},
+        }
+    },
+}
 
 
 @pytest.fixture(scope="module")
@@ -31,8 +37,14 @@ def test_notebook_executes_at_smoke(smoke_env, section):
     params = SMOKE_PARAMETERS[section]
     id_file = smoke_env / "results" / "smoke" / "ur5" / "intrinsic_dim.json"
     if section == "interpolation" and not id_file.exists():  # its Figure 2 reads the ID results (when run alone)
-        book.execute(["intrinsic_dimension"], ["ur5"], "smoke", parameters=SMOKE_PARAMETERS["intrinsic_dimension"],
-                     out_dir=smoke_env / "book", progress=False)
+        book.execute(
+            ["intrinsic_dimension"],
+            ["ur5"],
+            "smoke",
+            parameters=SMOKE_PARAMETERS["intrinsic_dimension"],
+            out_dir=smoke_env / "book",
+            progress=False,
+        )
     paths = book.execute([section], ["ur5"], "smoke", parameters=params, out_dir=smoke_env / "book", progress=False)
     nb = nbformat.read(paths[0], as_version=4)
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs if o.get("output_type") == "error"]
@@ -45,20 +57,46 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         assert "t = 10" in shown.source and "K = 30" in shown.source  # … and the page shows them
         injected = next(c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", []))
         assert "remove-cell" in injected.metadata["tags"]
-        assert set(res["families"]["plane"]) >= {"analytic_id", "score_svd", "score_svd_dagger", "mle_nn2",
-                                                 "mle_nn10", "pca90", "pca99", "twonn", "exact_fraction",
-                                                 "score_anatomy", "seed_spread"}
+        assert set(res["families"]["plane"]) >= {
+            "analytic_id",
+            "score_svd",
+            "score_svd_dagger",
+            "mle_nn2",
+            "mle_nn10",
+            "pca90",
+            "pca99",
+            "twonn",
+            "exact_fraction",
+            "score_anatomy",
+            "seed_spread",
+        }
         anatomy = res["families"]["plane"]["score_anatomy"]
         assert len(anatomy["constraint_rows"]) == 1 and len(anatomy["tangent"]) == 5  # UR5 plane: k = 1, n − k = 5
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
-    assert pngs == {"dataset": 1, "diffusion": 2, "intrinsic_dimension": 6, "interpolation": 5, "size_ablation": 1,
-                    "training_history": 1}[section]
+    assert (
+        pngs
+        == {
+            "dataset": 1,
+            "diffusion": 2,
+            "intrinsic_dimension": 6,
+            "interpolation": 5,
+            "size_ablation": 1,
+            "training_history": 1,
+        }[section]
+    )
     if section == "diffusion":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").read_text())
         assert res["params"]["samples_per_target"] == 2 and res["params"]["train_targets"] == 2
         assert set(res["families"]["se3"]) >= {"k", "heldout", "train", "exact_start", "renoised"}
         assert set(res["families"]["se3"]["heldout"]["orn_deg"]) == {"median", "ci_low", "ci_high"}
-        assert list(res["families"]["se3"]["exact_start"]["rows"]) == ["p_x", "p_y", "p_z", "rot x*", "rot y*", "rot z*"]
+        assert list(res["families"]["se3"]["exact_start"]["rows"]) == [
+            "p_x",
+            "p_y",
+            "p_z",
+            "rot x*",
+            "rot y*",
+            "rot z*",
+        ]
     if section == "dataset":
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "dataset.json").read_text())
         assert res["workspace"] == {"r_min": 0.20, "r_max": 0.70, "z_min": -0.10, "z_max": 0.80}
@@ -89,8 +127,14 @@ def test_summary_page_reads_the_sections_results(smoke_env):
     needs = {"intrinsic_dimension": "intrinsic_dim.json", "interpolation": "interpolation.json"}
     for section, name in needs.items():
         if not (smoke_env / "results" / "smoke" / "ur5" / name).exists():
-            book.execute([section], ["ur5"], "smoke", parameters=SMOKE_PARAMETERS[section],
-                         out_dir=smoke_env / "book", progress=False)
+            book.execute(
+                [section],
+                ["ur5"],
+                "smoke",
+                parameters=SMOKE_PARAMETERS[section],
+                out_dir=smoke_env / "book",
+                progress=False,
+            )
     paths = book.execute(["summary"], ["ur5"], "smoke", out_dir=smoke_env / "book", progress=False)
     assert paths == [smoke_env / "book" / "summary.ipynb"]
     nb = nbformat.read(paths[0], as_version=4)
@@ -98,7 +142,11 @@ def test_summary_page_reads_the_sections_results(smoke_env):
     assert nb.cells[0].source.startswith("# What reproduces")  # no robot appended: one page for all arms
     res = json.loads((smoke_env / "results" / "smoke" / "summary.json").read_text())
     assert res["robots"] == ["ur5"] and {v["section"] for v in res["verdicts"]} == {
-        "intrinsic_dim", "interpolation", "samples", "size_ablation"}
+        "intrinsic_dim",
+        "interpolation",
+        "samples",
+        "size_ablation",
+    }
     pngs = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.outputs)
     assert pngs == 3  # the two tests at a glance (Figure 1's stand-in), the error ratios, Figure 2 (here one arm)
 
@@ -107,8 +155,9 @@ def test_bad_parameter_fails_in_first_cell(smoke_env):
     import papermill as pm
 
     with pytest.raises(pm.PapermillExecutionError, match="t must be in 1…99"):
-        book.execute(["intrinsic_dimension"], ["ur5"], "smoke", parameters={"t": 0}, out_dir=smoke_env / "bad",
-                     progress=False)
+        book.execute(
+            ["intrinsic_dimension"], ["ur5"], "smoke", parameters={"t": 0}, out_dir=smoke_env / "bad", progress=False
+        )
 
 
 def test_unknown_section():
@@ -121,8 +170,15 @@ def test_parallel_execution_reports_a_notebook_error(smoke_env):
     import papermill as pm
 
     with pytest.raises(pm.PapermillExecutionError, match="t must be in 1…99"):
-        book.execute(["intrinsic_dimension"], ["ur5", "panda"], "smoke", parameters={"t": 0},
-                     out_dir=smoke_env / "bad2", progress=False, jobs=2)
+        book.execute(
+            ["intrinsic_dimension"],
+            ["ur5", "panda"],
+            "smoke",
+            parameters={"t": 0},
+            out_dir=smoke_env / "bad2",
+            progress=False,
+            jobs=2,
+        )
     assert not list((smoke_env / "bad2").glob("*.ipynb"))
     with pytest.raises(ValueError, match="jobs must be a positive integer"):
         book.execute(["intrinsic_dimension"], ["ur5"], "smoke", jobs=0)
@@ -139,13 +195,27 @@ def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsy
         return tmp_path / f"{section}_{robot}.ipynb", 61.0
 
     monkeypatch.setattr(book, "_execute_one", record)
-    paths = book.execute(["summary", "training_history", "interpolation", "intrinsic_dimension"], ["ur5"], "smoke",
-                         out_dir=tmp_path, progress=True, jobs=1)
+    paths = book.execute(
+        ["summary", "training_history", "interpolation", "intrinsic_dimension"],
+        ["ur5"],
+        "smoke",
+        out_dir=tmp_path,
+        progress=True,
+        jobs=1,
+    )
     assert "executed interpolation_ur5.ipynb in 1 min 01 s" in capsys.readouterr().out
-    assert order == [("interpolation", "ur5"), ("intrinsic_dimension", "ur5"), ("training_history", "ur5"),
-                     ("summary", None)]
-    assert [p.name for p in paths] == ["training_history_ur5.ipynb", "interpolation_ur5.ipynb",
-                                       "intrinsic_dimension_ur5.ipynb", "summary_None.ipynb"]  # as named
+    assert order == [
+        ("interpolation", "ur5"),
+        ("intrinsic_dimension", "ur5"),
+        ("training_history", "ur5"),
+        ("summary", None),
+    ]
+    assert [p.name for p in paths] == [
+        "training_history_ur5.ipynb",
+        "interpolation_ur5.ipynb",
+        "intrinsic_dimension_ur5.ipynb",
+        "summary_None.ipynb",
+    ]  # as named
 
 
 def test_long_pages_start_first(tmp_path, monkeypatch):
@@ -153,11 +223,24 @@ def test_long_pages_start_first(tmp_path, monkeypatch):
     kernels share the long pages instead of one kernel getting all of one arm's."""
     order = []
     monkeypatch.setattr(book, "_execute_one", lambda s, r, *a: order.append((s, r)) or (tmp_path / f"{s}_{r}", 0.0))
-    book.execute(["dataset", "diffusion", "intrinsic_dimension", "interpolation"], ["ur5", "panda"], "cpu",
-                 out_dir=tmp_path, progress=False, jobs=1)
-    assert order == [("interpolation", "panda"), ("interpolation", "ur5"), ("intrinsic_dimension", "panda"),
-                     ("intrinsic_dimension", "ur5"), ("diffusion", "panda"), ("diffusion", "ur5"),
-                     ("dataset", "panda"), ("dataset", "ur5")]
+    book.execute(
+        ["dataset", "diffusion", "intrinsic_dimension", "interpolation"],
+        ["ur5", "panda"],
+        "cpu",
+        out_dir=tmp_path,
+        progress=False,
+        jobs=1,
+    )
+    assert order == [
+        ("interpolation", "panda"),
+        ("interpolation", "ur5"),
+        ("intrinsic_dimension", "panda"),
+        ("intrinsic_dimension", "ur5"),
+        ("diffusion", "panda"),
+        ("diffusion", "ur5"),
+        ("dataset", "panda"),
+        ("dataset", "ur5"),
+    ]
 
 
 def test_executed_pages_get_positional_cell_ids(tmp_path):

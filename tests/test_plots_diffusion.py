@@ -42,13 +42,20 @@ def test_sample_starts_draw_the_medians_per_start(result):
         assert len(fig.axes) == 2
         assert "median sample error" in pos.get_title() and "[mm]" in pos.get_xlabel()
         fams = [f for f in FAMILY_NAMES if result["families"][f]["heldout"]["pos_mm"] is not None]
-        assert [t.get_text() for t in pos.get_yticklabels()] == ["Plane", "Line", "Position", "Plane + Orientation",
-                                                                "Line + Orientation", "SE(3)"]
+        assert [t.get_text() for t in pos.get_yticklabels()] == [
+            "Plane",
+            "Line",
+            "Position",
+            "Plane + Orientation",
+            "Line + Orientation",
+            "SE(3)",
+        ]
         assert len(pos.containers) == 4  # held-out, training, exact and renoised starts
         held, exact = pos.containers[0].lines[0], pos.containers[2].lines[0]
         assert np.array_equal(held.get_xdata(), [result["families"][f]["heldout"]["pos_mm"]["median"] for f in fams])
-        assert np.array_equal(exact.get_xdata(),
-                              [result["families"][f]["exact_start"]["pos_mm"]["median"] for f in fams])
+        assert np.array_equal(
+            exact.get_xdata(), [result["families"][f]["exact_start"]["pos_mm"]["median"] for f in fams]
+        )
         assert len(orn.get_yticklabels()) == 4  # the four families that constrain the orientation
     finally:
         plt.close(fig)

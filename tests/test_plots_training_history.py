@@ -38,8 +38,9 @@ def test_training_history_draws_ratios_and_exact_shares_per_checkpoint(robot):
         np.testing.assert_allclose(line.get_ydata(), [np.nan if x is None else x for x in first["ratio"]])
         for fam in FAMILY_NAMES:
             e = result["intrinsic_dim"][fam]
-            np.testing.assert_allclose(_data_line(ids, _label(fam)).get_ydata(),
-                                       np.array(e["exact_targets"]) / e["targets"])
+            np.testing.assert_allclose(
+                _data_line(ids, _label(fam)).get_ydata(), np.array(e["exact_targets"]) / e["targets"]
+            )
         # one line per error the paper reports, the band edge, and one fitted line per error extrapolated to 2×
         fits = sum(1 for r in result["extrapolation"] if r["section"] == "interpolation" and r["steps_to_goal"])
         assert len(interp.lines) == 1 + sum(r["section"] == "interpolation" for r in result["ratios"]) + fits
@@ -55,7 +56,10 @@ def test_width_probe_draws_both_networks_against_training_work():
         samples, interp, ids = fig.axes
         assert samples.get_xlabel() == "parameters × training steps [×10⁹]"
         assert ids.get_title() == "intrinsic dimension"
-        assert "the 256-wide run's checkpoints (lines) and the 384-wide network at steps 60,000" in fig._suptitle.get_text()
+        assert (
+            "the 256-wide run's checkpoints (lines) and the 384-wide network at steps 60,000"
+            in fig._suptitle.get_text()
+        )
         first = next(r for r in probe["ratios"] if r["section"] == "samples")
         base, wide = samples.lines[1], samples.lines[2]  # lines[0]: the dashed edge of the ≤ 2× band
         np.testing.assert_allclose(base.get_xdata(), np.array(probe["params"]["base_compute"]) / 1e9)
@@ -63,7 +67,8 @@ def test_width_probe_draws_both_networks_against_training_work():
         np.testing.assert_allclose(wide.get_xdata(), np.array(probe["params"]["probe_compute"]) / 1e9)
         np.testing.assert_allclose(wide.get_ydata(), first["probe"])
         e = probe["intrinsic_dim"]["se3"]
-        np.testing.assert_allclose(_data_line(ids, _label("se3")).get_ydata(),
-                                   np.array(e["exact_targets"]["base"]) / e["targets"])
+        np.testing.assert_allclose(
+            _data_line(ids, _label("se3")).get_ydata(), np.array(e["exact_targets"]["base"]) / e["targets"]
+        )
     finally:
         plt.close(fig)

@@ -82,8 +82,9 @@ def test_trajectory_notes_only_for_a_single_checkpoint():
     assert th.trajectory_notes(history("ur5")) == []
     h = history("ur5")
     h["params"]["steps"] = [300_000]
-    assert th.trajectory_notes(h) == ["Only one checkpoint of this run is in the history, so there is no "
-                                      "trajectory to show."]
+    assert th.trajectory_notes(h) == [
+        "Only one checkpoint of this run is in the history, so there is no trajectory to show."
+    ]
 
 
 def test_claims_table_marks_each_claim_at_each_checkpoint():
@@ -91,7 +92,8 @@ def test_claims_table_marks_each_claim_at_each_checkpoint():
     assert table[0] == "| claim | 60k | 100k | 160k | 200k | 240k | 280k | 300k |"
     assert len(table) - 2 == len(HISTORY["ur5"]["verdicts"][-1]) == 9
     assert table[2].startswith("| the median error of DDIM samples is within 2×") and table[2].endswith(
-        "| 7/10 | **10/10** | **10/10** | **10/10** | **10/10** | **10/10** | **10/10** |")
+        "| 7/10 | **10/10** | **10/10** | **10/10** | **10/10** | **10/10** | **10/10** |"
+    )
     assert table[-1].endswith("| **yes** | **yes** | **yes** | **yes** | **yes** | **yes** | **yes** |")
     h = history("ur5")
     h["verdicts"][0][-1]["holds"] = False  # the claim without a count misses at 60k
@@ -102,7 +104,8 @@ def test_claims_table_marks_each_claim_at_each_checkpoint():
 def test_claims_holding_sentence():
     assert th.claims_holding_sentence(history("ur5")) == (
         "Claims holding on the UR5: 6 of 9 → 8 of 9 → 9 of 9 → 8 of 9 → 9 of 9 → 8 of 9 → 8 of 9 at steps 60,000, "
-        "100,000, 160,000, 200,000, 240,000, 280,000, 300,000.")
+        "100,000, 160,000, 200,000, 240,000, 280,000, 300,000."
+    )
 
 
 # --- extrapolation
@@ -111,24 +114,29 @@ def test_claims_holding_sentence():
 def test_nothing_to_extrapolate_for_the_ur5():
     assert th.extrapolation_outputs(history("ur5"), "cpu") == [
         "Every sample and interpolation error of the UR5 is within 2× of the paper's at step 300,000; there is "
-        "nothing to extrapolate."]
+        "nothing to extrapolate."
+    ]
 
 
 def test_extrapolation_table_has_one_row_per_error_above_the_factor():
     table, paragraph = th.extrapolation_outputs(history("panda"), "cpu")
     rows = table.splitlines()[2:]
     assert len(rows) == len(HISTORY["panda"]["extrapolation"]) == 2
-    assert rows[0] == ("| interpolation | Plane + Orientation, orientation | 0.25° | 3.84× → 3.27× → 2.51× → 2.46× → "
-                       "2.41× → 2.06× | -0.38 | 323k (1.1× the steps so far) | ≈ 52 min more |")
+    assert rows[0] == (
+        "| interpolation | Plane + Orientation, orientation | 0.25° | 3.84× → 3.27× → 2.51× → 2.46× → "
+        "2.41× → 2.06× | -0.38 | 323k (1.1× the steps so far) | ≈ 52 min more |"
+    )
     assert rows[1].endswith("| 425k (1.4× the steps so far) | ≈ 5 h more |")
     assert paragraph == th.extrapolation_paragraph(history("panda"), "cpu")
 
 
 def test_extrapolation_paragraph_of_the_committed_franka():
     text = th.extrapolation_paragraph(history("panda"), "cpu")
-    assert text.startswith("2 errors of the Franka are above 2× the paper's at step 300,000. Extrapolated, the last "
-                           "of them would come within 2× at about 425k steps, 1.4× the training so far, ≈ 5 h more "
-                           "on this machine at this size. ")
+    assert text.startswith(
+        "2 errors of the Franka are above 2× the paper's at step 300,000. Extrapolated, the last "
+        "of them would come within 2× at about 425k steps, 1.4× the training so far, ≈ 5 h more "
+        "on this machine at this size. "
+    )
     assert "a whole cycle (20,000 steps like the last one, ≈ 44 min here). " in text
     assert "The cycles from step 280,000 on also drew a share 0.5 of each batch's noise levels from t < 30" in text
     assert "does not fall" not in text
@@ -144,8 +152,10 @@ def test_extrapolation_of_errors_that_do_not_fall_or_fall_too_slowly():
     assert rows[1].endswith("| -0.43 | beyond 1000× the steps so far | – |")
     text = th.extrapolation_paragraph(h, "cpu")
     assert "Extrapolated" not in text
-    assert text.endswith("The trend does not fall for Plane + Orientation orientation (interpolation), so more steps "
-                         "alone are not indicated there. ")
+    assert text.endswith(
+        "The trend does not fall for Plane + Orientation orientation (interpolation), so more steps "
+        "alone are not indicated there. "
+    )
 
 
 def test_extrapolation_of_one_error_without_training_times_or_restarts():
@@ -154,8 +164,10 @@ def test_extrapolation_of_one_error_without_training_times_or_restarts():
     h["params"]["wall_seconds"][-1] = None
     assert th.extrapolation_table(h).splitlines()[2].endswith("| 323k (1.1× the steps so far) | – |")
     text = th.extrapolation_paragraph(h, "smoke")  # no restarts, no low_t
-    assert text == ("1 error of the Franka is above 2× the paper's at step 300,000. Extrapolated, the last of them "
-                    "would come within 2× at about 323k steps, 1.1× the training so far. ")
+    assert text == (
+        "1 error of the Franka is above 2× the paper's at step 300,000. Extrapolated, the last of them "
+        "would come within 2× at about 323k steps, 1.1× the training so far. "
+    )
     assert "whole cycle" not in th.extrapolation_paragraph(h, "cpu")  # no pace to time a cycle at
 
 
@@ -172,7 +184,8 @@ def test_id_outputs_of_the_committed_runs():
     assert th.id_outputs(history("ur5")) == [
         "Score-SVD† at t = 15 equals n − k on every family of the UR5 at step 300,000; the figure shows from which "
         "checkpoint on.",
-        "Every one of the ID study's 20 redraws of each estimate (the ID page's spread) is exact at step 300,000."]
+        "Every one of the ID study's 20 redraws of each estimate (the ID page's spread) is exact at step 300,000.",
+    ]
 
 
 def test_id_paragraph_names_a_family_that_misses():
@@ -180,8 +193,10 @@ def test_id_paragraph_names_a_family_that_misses():
     plane = h["intrinsic_dim"]["plane"]
     plane["score_svd_dagger"][-1] = plane["analytic_id"] + 1
     text = th.id_paragraph(h)
-    assert text.startswith("Score-SVD† at t = 15 misses the analytic dimension on the UR5 for Plane (n − k = 5; exact "
-                           "on " + " → ".join(str(x) for x in plane["exact_targets"]) + " of 15 targets, median ")
+    assert text.startswith(
+        "Score-SVD† at t = 15 misses the analytic dimension on the UR5 for Plane (n − k = 5; exact "
+        "on " + " → ".join(str(x) for x in plane["exact_targets"]) + " of 15 targets, median "
+    )
     assert "where it stalls, it is not." in text
 
 
@@ -235,9 +250,11 @@ def test_absent_probe_notes():
     assert wp.absent_probe_notes(probe(), "panda", "cpu") == []
     assert wp.absent_probe_notes(None, "ur5", "cpu") == [
         "No finished wider network of the UR5 is measured at this preset; `python models/probes/width/probe.py --robot "
-        "ur5 --preset cpu` trains and measures one (384 wide, 300,000 steps)."]
+        "ur5 --preset cpu` trains and measures one (384 wide, 300,000 steps)."
+    ]
     assert wp.absent_probe_notes(None, "ur5", "paper") == [
-        "No finished wider network of the UR5 is measured at this preset (the paper preset has none)."]
+        "No finished wider network of the UR5 is measured at this preset (the paper preset has none)."
+    ]
 
 
 def test_probe_outputs_are_empty_without_a_probe():
@@ -252,11 +269,16 @@ def test_probe_table_of_the_committed_franka():
     rows = lines[2:]
     errors = [r for r in rows if r.startswith(("| samples:", "| interpolation:"))]
     assert len(errors) == 13  # the errors above 2× in some column, of the 20 the paper reports
-    assert errors[0] == ("| samples: Orientation, orientation | 2.3° | **3.44×** | 1.72× | **2.16×** | 1.20× | 1.64× "
-                         "| 0.92× | 1.44× | 0.79× | 1.35× | 0.75× | 1.20× | 0.65× |")
+    assert errors[0] == (
+        "| samples: Orientation, orientation | 2.3° | **3.44×** | 1.72× | **2.16×** | 1.20× | 1.64× "
+        "| 0.92× | 1.44× | 0.79× | 1.35× | 0.75× | 1.20× | 0.65× |"
+    )
     assert [r.split(" | ")[0] for r in rows if "Score-SVD†" in r] == [
-        "| Score-SVD†: Line + Orientation, exact targets", "| Score-SVD†: Line + Orientation, exact redraws",
-        "| Score-SVD†: SE(3), exact targets", "| Score-SVD†: SE(3), exact redraws"]
+        "| Score-SVD†: Line + Orientation, exact targets",
+        "| Score-SVD†: Line + Orientation, exact redraws",
+        "| Score-SVD†: SE(3), exact targets",
+        "| Score-SVD†: SE(3), exact redraws",
+    ]
     assert rows[-1].startswith("| claims holding (summary page's tests) |  | ")
     assert len(rows) == 13 + 4 + 1
 
@@ -267,8 +289,10 @@ def test_probe_table_of_a_probe_short_of_the_runs_last_step():
     r["probe"][0] = None
     lines = wp.probe_table(short).splitlines()
     assert lines[0].endswith("| 256 wide at 240k | 384 wide at 240k | 256 wide at 300k |")  # the run's last
-    assert lines[2] == ("| samples: Orientation, orientation | 2.3° | **3.44×** | – | **2.16×** | 1.20× | 1.64× | "
-                        "0.92× | 1.44× | 0.79× | 1.35× | 0.75× | 1.20× |")
+    assert lines[2] == (
+        "| samples: Orientation, orientation | 2.3° | **3.44×** | – | **2.16×** | 1.20× | 1.64× | "
+        "0.92× | 1.44× | 0.79× | 1.35× | 0.75× | 1.20× |"
+    )
 
 
 def _truncated(p, n):
@@ -287,12 +311,18 @@ def _truncated(p, n):
 
 def test_probe_paragraph_of_the_committed_franka():
     text = wp.probe_paragraph(probe())
-    assert text.startswith("The Franka's run above is this 384-wide network; the 256-wide run it replaced, 300,000 "
-                           "steps, is the narrower one here. The 384-wide network has 4.16M parameters against the "
-                           "256-wide run's 1.85M (2.2×) and trained for 300,000 steps in 11.1 h (")
-    assert ("At the same step it is below the 256-wide run on 13 of the 13 errors in the table at 60k and on 13 of 13 "
-            "at 100k and on") in text
-    assert "it is below that run on 7 of 13 at 60k (249 × 10⁹ parameter-steps, between that run's 100k and 160k)" in text
+    assert text.startswith(
+        "The Franka's run above is this 384-wide network; the 256-wide run it replaced, 300,000 "
+        "steps, is the narrower one here. The 384-wide network has 4.16M parameters against the "
+        "256-wide run's 1.85M (2.2×) and trained for 300,000 steps in 11.1 h ("
+    )
+    assert (
+        "At the same step it is below the 256-wide run on 13 of the 13 errors in the table at 60k and on 13 of 13 "
+        "at 100k and on"
+    ) in text
+    assert (
+        "it is below that run on 7 of 13 at 60k (249 × 10⁹ parameter-steps, between that run's 100k and 160k)" in text
+    )
     assert text.endswith("On these errors width buys more per unit of work as well as per step. ")
     assert "Against the" not in text and "Score-SVD† counts" not in text
 
@@ -306,9 +336,13 @@ def test_probe_paragraph_of_a_probe_that_is_not_the_robots_run():
 
 def test_probe_paragraph_of_a_probe_short_of_the_runs_last_step():
     text = wp.probe_paragraph(_truncated(probe(), 2))  # the probe at 60k and 100k
-    assert ("Against the 256-wide run's last checkpoint, 300,000 steps, the wider one at 100,000, with 75% of its "
-            "training work, is below it on ") in text
-    assert "On the Score-SVD† counts at 100k, the wider network has on Line + Orientation, 7 of 15 targets exact" in text
+    assert (
+        "Against the 256-wide run's last checkpoint, 300,000 steps, the wider one at 100,000, with 75% of its "
+        "training work, is below it on "
+    ) in text
+    assert (
+        "On the Score-SVD† counts at 100k, the wider network has on Line + Orientation, 7 of 15 targets exact" in text
+    )
     assert "(that run at 300k: 4)" in text
 
 

@@ -64,8 +64,9 @@ def test_slurm_executor_path_runs_through_submitit(env, tmp_path):
     AutoExecutor runs the same jobs as local processes, so the code path is exercised end to end."""
     pytest.importorskip("submitit")
     todo = sa.cells(["ur5"], "smoke", ["position"], sizes=[20])
-    res = sa.run_sweep(todo, executor="slurm", progress=False, slurm_folder=tmp_path / "logs",
-                       slurm_params={"timeout_min": 10})
+    res = sa.run_sweep(
+        todo, executor="slurm", progress=False, slurm_folder=tmp_path / "logs", slurm_params={"timeout_min": 10}
+    )
     assert [r["size"] for r in res] == [20] and res[0]["pos_mm"] > 0
     assert (sa.cell_dir(todo[0]) / "result.json").exists()
 

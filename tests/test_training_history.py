@@ -14,13 +14,16 @@ from ikgeo.analysis.training_history import (
 )
 
 # smaller studies than their defaults, so the test runs in seconds
-FAST = {"intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep": (10, 30)},
-        "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)}}
+FAST = {
+    "intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep": (10, 30)},
+    "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)},
+}
 
 
 def _git(root, *args):
-    subprocess.run(["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args], check=True,
-                   capture_output=True)
+    subprocess.run(
+        ["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args], check=True, capture_output=True
+    )
 
 
 @pytest.fixture(scope="module")
@@ -92,7 +95,10 @@ def test_history_measures_each_checkpoint_like_the_final_one(run_with_history):
     assert res["samples"]["plane"]["pos_mm"][1] == final["families"]["plane"]["pos_mm"]
     assert res["samples"]["plane"]["pos_mm"][0] != res["samples"]["plane"]["pos_mm"][1]  # two different models
     assert len(res["verdicts"]) == 2 and {v["section"] for v in res["verdicts"][0]} == {
-        "samples", "intrinsic_dim", "interpolation"}
+        "samples",
+        "intrinsic_dim",
+        "interpolation",
+    }
     ids = res["intrinsic_dim"]["se3"]
     assert ids["analytic_id"] == 0 and len(ids["exact_targets"]) == 2 and 0 <= ids["exact_targets"][1] <= ids["targets"]
     # every error above 2× at the last step is in the extrapolation, with its ratio at each step
@@ -110,14 +116,33 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
     from ikgeo.paths import read_results, write_results
 
     preset = get_preset("smoke")
-    stub = {"samples": {"checkpoint_step": 40, "samples_per_target": 10, "families": {}},
-            "intrinsic_dim": {"params": {"checkpoint_step": 40, "seed": 0, "t": 15, "K": 50,
-                                         "baseline_samples_per_target": 400, "spread_draws": 20},
-                              "t_sweep": {"values": [1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99]},
-                              "K_sweep": {"values": [2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100]}},
-            "interpolation": {"params": {"checkpoint_step": 40, "seed": 0, "t_bar": "auto", "n_alpha": 21,
-                                         "targets": preset.data.eval_targets, "sweep_targets": 10, "refine": 0,
-                                         "t_bar_grid": [5, 10, 20, 35, 50, 70, 99]}}}
+    stub = {
+        "samples": {"checkpoint_step": 40, "samples_per_target": 10, "families": {}},
+        "intrinsic_dim": {
+            "params": {
+                "checkpoint_step": 40,
+                "seed": 0,
+                "t": 15,
+                "K": 50,
+                "baseline_samples_per_target": 400,
+                "spread_draws": 20,
+            },
+            "t_sweep": {"values": [1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99]},
+            "K_sweep": {"values": [2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100]},
+        },
+        "interpolation": {
+            "params": {
+                "checkpoint_step": 40,
+                "seed": 0,
+                "t_bar": "auto",
+                "n_alpha": 21,
+                "targets": preset.data.eval_targets,
+                "sweep_targets": 10,
+                "refine": 0,
+                "t_bar_grid": [5, 10, 20, 35, 50, 70, 99],
+            }
+        },
+    }
     saved = {name: read_results("smoke", "ur5", name) for name in stub}
     try:
         for name, res in stub.items():
@@ -125,11 +150,19 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
         assert _reuse(preset, "ur5", 40, seed=0) is not None
         assert _reuse(preset, "ur5", 20, seed=0) is None  # another checkpoint
         assert _reuse(preset, "ur5", 40, seed=1) is None  # another seed
-        write_results("smoke", "ur5", "intrinsic_dim", {**stub["intrinsic_dim"],
-                                                         "params": {**stub["intrinsic_dim"]["params"], "t": 25}})
+        write_results(
+            "smoke",
+            "ur5",
+            "intrinsic_dim",
+            {**stub["intrinsic_dim"], "params": {**stub["intrinsic_dim"]["params"], "t": 25}},
+        )
         assert _reuse(preset, "ur5", 40, seed=0) is None  # a page rerun at t = 25 is not the default study
-        write_results("smoke", "ur5", "intrinsic_dim", {**stub["intrinsic_dim"], "params": {
-            **stub["intrinsic_dim"]["params"], "spread_draws": 0}})
+        write_results(
+            "smoke",
+            "ur5",
+            "intrinsic_dim",
+            {**stub["intrinsic_dim"], "params": {**stub["intrinsic_dim"]["params"], "spread_draws": 0}},
+        )
         assert _reuse(preset, "ur5", 40, seed=0) is None  # … nor one without the redraws
     finally:
         for name, res in saved.items():
@@ -143,8 +176,9 @@ def test_reused_final_results_are_kept_for_later_runs(run_with_history, monkeypa
     from ikgeo.analysis import training_history as th
 
     final = committed_checkpoints("ur5", "smoke")[-1]
-    measured = run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False,
-                                 write=False)
+    measured = run_history_study(
+        "ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False
+    )
     fast_file = th.stored_results_file("ur5", "smoke", final, 0, FAST)
     assert fast_file.name.startswith("results-")  # a non-default study: in the cache, not among the results
     fast = th._read_stored(fast_file, th._study_keys(final, 0, FAST))
@@ -199,8 +233,13 @@ def test_a_changed_study_is_the_only_one_measured_again(run_with_history, tmp_pa
     keys = th._study_keys(final, 0, FAST)
     store = th.stored_results_file("ur5", "smoke", final, 0, FAST)
     fast = th._read_stored(store, keys)
-    th._write_stored(store, {**keys, "intrinsic_dim": "an-older-source"}, final,
-                     {**fast, "intrinsic_dim": {"stale": True}}, th._read_code(store))
+    th._write_stored(
+        store,
+        {**keys, "intrinsic_dim": "an-older-source"},
+        final,
+        {**fast, "intrinsic_dim": {"stale": True}},
+        th._read_code(store),
+    )
     assert set(th._read_stored(store, keys)) == {"samples", "interpolation"}
 
     def no_measuring(*a, **k):
@@ -292,8 +331,11 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
     pp = probe["params"] if probe else {f"{w}_{k}": [] for w in ("base", "probe") for k in ("steps", "sha256")}
     index = {(s, h): i for i, (s, h) in enumerate(zip(hist["params"]["steps"], hist["params"]["sha256"]))}
     # the width comparison's two runs (one of them may be the history's): (side, index) of each checkpoint
-    probe_at = {ck: (side, j) for side in ("probe", "base")
-                for j, ck in enumerate(zip(pp[f"{side}_steps"], pp[f"{side}_sha256"]))}
+    probe_at = {
+        ck: (side, j)
+        for side in ("probe", "base")
+        for j, ck in enumerate(zip(pp[f"{side}_steps"], pp[f"{side}_sha256"]))
+    }
     files = sorted((results_dir("cpu", robot) / "history").glob("*.json"))
     expected = {f"{s:07d}-{h[:12]}.json" for s, h in [*index, *probe_at]}
     assert {f.name for f in files} == expected, "kept results missing (a fresh clone would measure them) or extra"
@@ -310,8 +352,9 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
             continue
         i = index[ck]
         for fam, e in hist["samples"].items():
-            assert [e["pos_mm"][i], e["orn_deg"][i]] == [kept["samples"]["families"][fam][m]
-                                                         for m in ("pos_mm", "orn_deg")]
+            assert [e["pos_mm"][i], e["orn_deg"][i]] == [
+                kept["samples"]["families"][fam][m] for m in ("pos_mm", "orn_deg")
+            ]
         for fam, e in hist["intrinsic_dim"].items():
             assert e["score_svd_dagger"][i] == kept["intrinsic_dim"]["families"][fam]["score_svd_dagger"]
             assert e["exact_fraction"][i] == kept["intrinsic_dim"]["families"][fam]["exact_fraction"]

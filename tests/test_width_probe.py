@@ -15,11 +15,16 @@ from ikgeo.report.width_probe import at_work, base_dir, is_robot_run, probe_dir
 _spec = importlib.util.spec_from_file_location("width_probe_script", REPO / "models" / "probes" / "width" / "probe.py")
 probe_script = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(probe_script)
-probe_train_config, run_width_probe, train_probe = (probe_script.probe_train_config, probe_script.run_width_probe,
-                                                    probe_script.train_probe)
+probe_train_config, run_width_probe, train_probe = (
+    probe_script.probe_train_config,
+    probe_script.run_width_probe,
+    probe_script.train_probe,
+)
 
-FAST = {"intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep": (10, 30)},
-        "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)}}
+FAST = {
+    "intrinsic_dim": {"baseline_samples": 20, "t_sweep": (5, 15), "K_sweep": (10, 30)},
+    "interpolation": {"targets": 2, "n_alpha": 3, "t_bar_grid": (5, 10)},
+}
 
 
 def test_probe_schedule_is_the_cpu_schedule_up_to_a_cycle_end():
@@ -35,8 +40,9 @@ def test_probe_schedule_is_the_cpu_schedule_up_to_a_cycle_end():
 
 
 def _git(root, *args):
-    subprocess.run(["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args], check=True,
-                   capture_output=True)
+    subprocess.run(
+        ["git", "-C", str(root), "-c", "user.name=t", "-c", "user.email=t@t", *args], check=True, capture_output=True
+    )
 
 
 def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypatch):
@@ -72,11 +78,15 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     assert p["probe_parameters"] > p["base_parameters"] and p["study_parameters"] == json.loads(json.dumps(FAST))
     assert p["probe_compute"] == [p["probe_parameters"] * s for s in p["probe_steps"]]
     cks = committed_checkpoints("ur5", "smoke", folder=run)
-    direct = run_history_study("ur5", "smoke", checkpoints=cks, study_parameters=FAST, reuse_results=False,
-                               write=False, progress=False)
+    direct = run_history_study(
+        "ur5", "smoke", checkpoints=cks, study_parameters=FAST, reuse_results=False, write=False, progress=False
+    )
     for row in res["ratios"]:
-        match = [r for r in direct["ratios"] if (r["section"], r["family"], r["metric"]) ==
-                 (row["section"], row["family"], row["metric"])]
+        match = [
+            r
+            for r in direct["ratios"]
+            if (r["section"], r["family"], r["metric"]) == (row["section"], row["family"], row["metric"])
+        ]
         assert row["probe"] == match[0]["ratio"] and len(row["probe"]) == 2 and len(row["base"]) == 1
     for fam, e in res["intrinsic_dim"].items():
         assert e["exact_targets"]["probe"] == direct["intrinsic_dim"][fam]["exact_targets"]
@@ -101,8 +111,11 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     from ikgeo.presets import PRESETS, SMOKE_TRAIN, RobotRun
 
     smoke = PRESETS["smoke"]
-    monkeypatch.setitem(PRESETS, "smoke", dataclasses.replace(
-        smoke, robot_runs=(("ur5", RobotRun(WIDTH_PROBES["smoke"].model, SMOKE_TRAIN.steps)),)))
+    monkeypatch.setitem(
+        PRESETS,
+        "smoke",
+        dataclasses.replace(smoke, robot_runs=(("ur5", RobotRun(WIDTH_PROBES["smoke"].model, SMOKE_TRAIN.steps)),)),
+    )
     assert run_dir("ur5", get_preset("smoke")) == run and base_dir("ur5", "smoke") == tmp_path / "models" / "ur5-smoke"
     assert is_robot_run("ur5", "smoke") and not is_robot_run("panda", "smoke")
     assert load_model("ur5", "smoke").denoiser.config.width == 48
@@ -113,8 +126,9 @@ def test_probe_is_measured_like_the_history_and_set_beside_it(tmp_path, monkeypa
     history = run_history_study("ur5", "smoke", study_parameters=FAST, progress=False)
     assert history["params"]["sha256"] == p["probe_sha256"]
     promoted = run_width_probe("ur5", "smoke", write=False, progress=False)
-    assert {k: promoted[k] for k in ("ratios", "intrinsic_dim", "verdicts")} == \
-        {k: res[k] for k in ("ratios", "intrinsic_dim", "verdicts")}
+    assert {k: promoted[k] for k in ("ratios", "intrinsic_dim", "verdicts")} == {
+        k: res[k] for k in ("ratios", "intrinsic_dim", "verdicts")
+    }
     assert promoted["params"]["base_steps"] == [40] and promoted["params"]["probe_steps"] == [20, 40]
 
 

@@ -49,12 +49,14 @@ def worst_errors(robot, ds, family: str, chunk: int = 200_000) -> tuple[float | 
     rows = np.flatnonzero(ds.family == FAMILY_NAMES.index(family))
     pos, orn = np.full(len(rows), np.nan), np.full(len(rows), np.nan)
     for s in range(0, len(rows), chunk):
-        r = rows[s:s + chunk]
+        r = rows[s : s + chunk]
         p, R = robot.fk(ds.q[r])
         t = ds.target[r]
-        pos[s:s + chunk], orn[s:s + chunk] = pose_errors(family, p, R, ds.target_p[t], ds.target_R[t])
-    return (None if np.isnan(pos).all() else float(np.nanmax(pos)),
-            None if np.isnan(orn).all() else float(np.nanmax(orn)))
+        pos[s : s + chunk], orn[s : s + chunk] = pose_errors(family, p, R, ds.target_p[t], ds.target_R[t])
+    return (
+        None if np.isnan(pos).all() else float(np.nanmax(pos)),
+        None if np.isnan(orn).all() else float(np.nanmax(orn)),
+    )
 
 
 def _rank_id(robot, ds, family: str, count: int, rng: np.random.Generator) -> int:
@@ -77,21 +79,38 @@ def summarize(robot, preset, datasets: dict, seed: int, rank_samples: int = 20) 
     totals = paper_reference()["target_sampling"]
     rng = np.random.default_rng(seed)
     r_min, r_max, z_min, z_max = robot.spec.workspace
-    report = {"robot": robot.name, "preset": preset.name, "seed": seed, "n": robot.n,
-              "workspace": {"r_min": r_min, "r_max": r_max, "z_min": z_min, "z_max": z_max}, "families": {}}
+    report = {
+        "robot": robot.name,
+        "preset": preset.name,
+        "seed": seed,
+        "n": robot.n,
+        "workspace": {"r_min": r_min, "r_max": r_max, "z_min": z_min, "z_max": z_max},
+        "families": {},
+    }
     per_target_all = {split: np.bincount(ds.target, minlength=len(ds.target_family)) for split, ds in datasets.items()}
     counts = {split: ds.counts() for split, ds in datasets.items()}
     for fi, name in enumerate(FAMILY_NAMES):
         sampling = preset.data.sampling(name)
-        entry = {"k": FAMILIES[name].k, "analytic_id": FAMILIES[name].intrinsic_dimension(robot.n),
-                 "cap": sampling.cap, "queries": queries_per_round(name, preset.data)}
+        entry = {
+            "k": FAMILIES[name].k,
+            "analytic_id": FAMILIES[name].intrinsic_dimension(robot.n),
+            "cap": sampling.cap,
+            "queries": queries_per_round(name, preset.data),
+        }
         for split, ds in datasets.items():
             per_target = per_target_all[split][ds.target_family == fi]
             worst = worst_errors(robot, ds, name)
-            entry[split] = {"targets": int((ds.target_family == fi).sum()), "configurations": counts[split][name],
-                            "per_target": {"min": int(per_target.min()), "median": float(np.median(per_target)),
-                                           "max": int(per_target.max())},
-                            "max_pos_mm": worst[0], "max_orn_deg": worst[1]}
+            entry[split] = {
+                "targets": int((ds.target_family == fi).sum()),
+                "configurations": counts[split][name],
+                "per_target": {
+                    "min": int(per_target.min()),
+                    "median": float(np.median(per_target)),
+                    "max": int(per_target.max()),
+                },
+                "max_pos_mm": worst[0],
+                "max_orn_deg": worst[1],
+            }
         if "train" in datasets:
             entry["rank_id"] = _rank_id(robot, datasets["train"], name, rank_samples, rng)
             if robot.name in PAPER_ROBOTS:
@@ -119,9 +138,15 @@ def flange_radius_height(robot, ds, count: int, seed: int) -> tuple[np.ndarray, 
     return np.hypot(p_flange[:, 0], p_flange[:, 1]), p_flange[:, 2]
 
 
-def run_data_study(robot, preset="cpu", seed: int | None = None, rank_samples: int = 20,
-                   flange_samples: int = 50_000, write: bool = True,
-                   progress: bool = True) -> tuple[dict, np.ndarray, np.ndarray]:
+def run_data_study(
+    robot,
+    preset="cpu",
+    seed: int | None = None,
+    rank_samples: int = 20,
+    flange_samples: int = 50_000,
+    write: bool = True,
+    progress: bool = True,
+) -> tuple[dict, np.ndarray, np.ndarray]:
     """The data page's numbers for one robot: both splits built (:func:`ikgeo.data.build`, ``seed`` None: the
     preset's), their :func:`summarize` report, written to ``results/<preset>/<robot>/dataset.json`` unless
     ``write`` is False, and the flange radius and height (m,) m of ``flange_samples`` training configurations
@@ -158,11 +183,16 @@ def training_settings(preset, robot: str | None = None) -> list[tuple[str, str, 
         lr = f"{t.lr:g}"
     else:
         starts = [(0, t.lr), *t.restarts]
-        lr = (f"{len(starts)} cosine cycle{'s' if len(starts) > 1 else ''} ({t.lr_warmup:,} warm-up steps, decay to "
-              f"{t.lr_final_frac:.0%} of the peak): " + ", ".join(f"{lr_:g} from step {s:,}" for s, lr_ in starts))
+        lr = (
+            f"{len(starts)} cosine cycle{'s' if len(starts) > 1 else ''} ({t.lr_warmup:,} warm-up steps, decay to "
+            f"{t.lr_final_frac:.0%} of the peak): " + ", ".join(f"{lr_:g} from step {s:,}" for s, lr_ in starts)
+        )
     uniform = f"uniform on {{0…{d.T - 1}}}"
-    t_draw = uniform if t.low_t is None else (
-        f"{uniform}; from step {t.low_t[0]:,} on, from {{0…{t.low_t[1] - 1}}} with probability {t.low_t[2]:g}")
+    t_draw = (
+        uniform
+        if t.low_t is None
+        else (f"{uniform}; from step {t.low_t[0]:,} on, from {{0…{t.low_t[1] - 1}}} with probability {t.low_t[2]:g}")
+    )
     return [
         ("hidden width", f"{ref['width']}", f"{m.width}"),
         ("residual blocks", f"{ref['depth']}", f"{m.depth}"),
@@ -170,18 +200,27 @@ def training_settings(preset, robot: str | None = None) -> list[tuple[str, str, 
         ("embedding width (time, condition)", f"{ref['emb']}", f"{m.emb}"),
         (f"parameters ({ROBOTS[arm.name].label} input)", f"{ref['parameters_m']}M", f"{n_par / 1e6:.2f}M"),
         ("diffusion steps T", f"{ref['T']}", f"{d.T}"),
-        ("noise schedule", f"sigmoid β ∈ [{ref['beta_min']:g}, {ref['beta_max']:g}]",
-         f"sigmoid β ∈ [{d.beta_min:g}, {d.beta_max:g}]"),
+        (
+            "noise schedule",
+            f"sigmoid β ∈ [{ref['beta_min']:g}, {ref['beta_max']:g}]",
+            f"sigmoid β ∈ [{d.beta_min:g}, {d.beta_max:g}]",
+        ),
         ("sampler", f"DDIM, {ref['sampler_steps']} steps, η = {ref['eta']:g}", f"DDIM, {d.T} steps, η = 0"),
         ("optimiser", ref["optimizer"], "AdamW"),
         ("learning rate", f"{ref['lr']:g}", lr),
         ("weight decay", f"{ref['weight_decay']:g}", f"{t.weight_decay:g}"),
         ("batch size", f"{ref['batch']}", f"{t.batch}"),
         ("training steps", f"{ref['steps']:,}", f"{t.steps:,}"),
-        ("training noise levels t (Ho et al.'s ε objective; not in the table)", f"{ref['t_draw']} on {{0…{ref['T'] - 1}}}",
-         t_draw),
+        (
+            "training noise levels t (Ho et al.'s ε objective; not in the table)",
+            f"{ref['t_draw']} on {{0…{ref['T'] - 1}}}",
+            t_draw,
+        ),
         ("gradient clipping", f"{ref['grad_clip']:g}", f"{t.grad_clip:g}"),
         ("condition dropout", f"{ref['cond_dropout']:.2f}", f"{t.cond_dropout:.2f}"),
-        ("EMA decay (warm-up)", f"{ref['ema_decay']:g} ({ref['ema_warmup']:,} steps)",
-         f"{t.ema_decay:g} ({t.ema_warmup:,} steps)"),
+        (
+            "EMA decay (warm-up)",
+            f"{ref['ema_decay']:g} ({ref['ema_warmup']:,} steps)",
+            f"{t.ema_decay:g} ({t.ema_warmup:,} steps)",
+        ),
     ]

@@ -44,12 +44,29 @@ from ikgeo.paths import write_results
 from ikgeo.presets import get_preset
 from ikgeo.robots import load_robot
 
-__all__ = ["select_samples", "run_id_study", "valid_samples", "draw_streams", "SPREAD_DRAWS", "T_SWEEP", "K_SWEEP",
-           "VALID_POS_MM", "VALID_ORN_DEG", "ESTIMATOR_LABELS"]
+__all__ = [
+    "select_samples",
+    "run_id_study",
+    "valid_samples",
+    "draw_streams",
+    "SPREAD_DRAWS",
+    "T_SWEEP",
+    "K_SWEEP",
+    "VALID_POS_MM",
+    "VALID_ORN_DEG",
+    "ESTIMATOR_LABELS",
+]
 
 # the estimators of intrinsic_dim.json (its keys) and how figures and tables name them
-ESTIMATOR_LABELS = {"score_svd_dagger": "Score-SVD†", "score_svd": "Score-SVD", "mle_nn10": "MLE (NN=10)",
-                    "pca90": "PCA (90 %)", "mle_nn2": "MLE (NN=2)", "pca99": "PCA (99 %)", "twonn": "TwoNN"}
+ESTIMATOR_LABELS = {
+    "score_svd_dagger": "Score-SVD†",
+    "score_svd": "Score-SVD",
+    "mle_nn10": "MLE (NN=10)",
+    "pca90": "PCA (90 %)",
+    "mle_nn2": "MLE (NN=2)",
+    "pca99": "PCA (99 %)",
+    "twonn": "TwoNN",
+}
 
 T_SWEEP = (1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99)
 K_SWEEP = (2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100)
@@ -96,8 +113,14 @@ def _median_ci(values: np.ndarray, seed: int) -> list[float]:
     if len(values) < 2 or np.all(values == values[0]):
         v = float(values[0]) if len(values) else float("nan")
         return [v, v]
-    res = bootstrap((values,), np.median, confidence_level=0.95, n_resamples=2000, method="percentile",
-                    random_state=np.random.default_rng(seed))
+    res = bootstrap(
+        (values,),
+        np.median,
+        confidence_level=0.95,
+        n_resamples=2000,
+        method="percentile",
+        random_state=np.random.default_rng(seed),
+    )
     return [float(res.confidence_interval.low), float(res.confidence_interval.high)]
 
 
@@ -117,8 +140,15 @@ def _sweep(tm, x0, c, values, t, K, which: str, seed: int, family: str) -> dict:
     out = {"score_svd": [], "score_svd_dagger": []}
     for v in values:
         tv, Kv = (v, K) if which == "t" else (t, v)
-        res = score_svd(tm.denoiser, tm.schedule, x0.reshape(-1, d), c.reshape(-1, c.shape[-1]), t=tv, K=Kv,
-                        generator=draw_streams(seed, family, 0, tv, Kv)[1])
+        res = score_svd(
+            tm.denoiser,
+            tm.schedule,
+            x0.reshape(-1, d),
+            c.reshape(-1, c.shape[-1]),
+            t=tv,
+            K=Kv,
+            generator=draw_streams(seed, family, 0, tv, Kv)[1],
+        )
         for name, per_target in _target_medians(res, T).items():
             q25, med, q75 = np.percentile(per_target, [25, 50, 75])
             out[name].append({"median": float(med), "q25": float(q25), "q75": float(q75)})
@@ -134,8 +164,9 @@ def _estimate(tm, ev, family: str, targets: int, per_target: int, t: int, K: int
     T, S, n = q.shape
     x0 = tm.normalizer.encode(q.reshape(-1, n)).reshape(T, S, -1)
     c = torch.as_tensor(ev.target_condition[tids], dtype=torch.float32)[:, None].expand(T, S, 15)
-    res = score_svd(tm.denoiser, tm.schedule, x0.reshape(T * S, -1), c.reshape(T * S, 15), t=t, K=K,
-                    generator=perturbations)
+    res = score_svd(
+        tm.denoiser, tm.schedule, x0.reshape(T * S, -1), c.reshape(T * S, 15), t=t, K=K, generator=perturbations
+    )
     return tids, q, x0, c, res
 
 
@@ -144,16 +175,26 @@ def _target_medians(res: dict, T: int) -> dict[str, np.ndarray]:
     return {name: np.median(res[f"d_{name}"].reshape(T, -1), axis=1) for name in ("score_svd", "score_svd_dagger")}
 
 
-def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t_sweep=T_SWEEP, K_sweep=K_SWEEP,
-                 baseline_samples: int = 400, spread_draws: int = SPREAD_DRAWS, model=None, write: bool = True,
-                 progress: bool = True) -> dict:
+def run_id_study(
+    robot,
+    preset="cpu",
+    t: int = 15,
+    K: int = 50,
+    seed: int = 0,
+    t_sweep=T_SWEEP,
+    K_sweep=K_SWEEP,
+    baseline_samples: int = 400,
+    spread_draws: int = SPREAD_DRAWS,
+    model=None,
+    write: bool = True,
+    progress: bool = True,
+) -> dict:
     """Every number of the ID section for one robot; written to results/<preset>/<robot>/intrinsic_dim.json.
 
     ``model``: a :class:`ikgeo.diffusion.TrainedModel` to analyse instead of the preset's checkpoint
     (:func:`ikgeo.diffusion.model_for`; pass ``write=False`` to leave the preset's results file alone).
     """
     from tqdm.auto import tqdm
-
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
@@ -169,20 +210,33 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         raise ValueError(f"K must be a positive integer, got {K}")
     ev = data.build(robot, preset, "eval", progress=progress)
     dp = preset.data
-    result = {"params": {"robot": robot.name, "preset": preset.name, "t": int(t), "K": int(K), "seed": seed,
-                         "targets_per_family": dp.id_targets, "samples_per_target": dp.id_samples_per_target,
-                         "baseline_samples_per_target": baseline_samples, "spread_draws": spread_draws,
-                         "checkpoint_step": tm.step,
-                         "valid_pos_mm": VALID_POS_MM, "valid_orn_deg": VALID_ORN_DEG},
-              "families": {}, "t_sweep": {"values": list(t_sweep), "families": {}},
-              "K_sweep": {"values": list(K_sweep), "families": {}}}
+    result = {
+        "params": {
+            "robot": robot.name,
+            "preset": preset.name,
+            "t": int(t),
+            "K": int(K),
+            "seed": seed,
+            "targets_per_family": dp.id_targets,
+            "samples_per_target": dp.id_samples_per_target,
+            "baseline_samples_per_target": baseline_samples,
+            "spread_draws": spread_draws,
+            "checkpoint_step": tm.step,
+            "valid_pos_mm": VALID_POS_MM,
+            "valid_orn_deg": VALID_ORN_DEG,
+        },
+        "families": {},
+        "t_sweep": {"values": list(t_sweep), "families": {}},
+        "K_sweep": {"values": list(K_sweep), "families": {}},
+    }
     for fam in tqdm(FAMILY_NAMES, desc=f"ID {robot.name}", disable=not progress):
         tids, q, x0, c, res = _estimate(tm, ev, fam, dp.id_targets, dp.id_samples_per_target, t, K, seed, 0)
         T, S, n = q.shape
         c0 = Constraint(fam, ev.target_p[tids[0]], ev.target_R[tids[0]])
         analytic = robot.n - int(np.linalg.matrix_rank(c0.jacobian(robot, q[0, 0]), tol=1e-6))
-        D = np.concatenate([Constraint(fam, ev.target_p[tid], ev.target_R[tid]).jacobian(robot, q[i])
-                            for i, tid in enumerate(tids)])  # (T·S,k,n), one batched call per target
+        D = np.concatenate(
+            [Constraint(fam, ev.target_p[tid], ev.target_R[tid]).jacobian(robot, q[i]) for i, tid in enumerate(tids)]
+        )  # (T·S,k,n), one batched call per target
         anatomy = score_anatomy(res["score_matrix"], q.reshape(-1, n), D, tm.normalizer.std)
         per_target = _target_medians(res, T)
         # baselines on valid model samples, per target
@@ -208,16 +262,24 @@ def run_id_study(robot, preset="cpu", t: int = 15, K: int = 50, seed: int = 0, t
         entry["score_anatomy"] = {
             **{key: np.median(anatomy[key], axis=0).tolist() for key in ("constraint_rows", "off_torus", "tangent")},
             "contrast": float(np.median(contrast)) if np.isfinite(contrast).all() else None,
-            "ideal_normal": float(1 / (1 - tm.schedule.alpha_bar[t]) ** 0.5)}
-        draws = [{k: float(np.median(v)) for k, v in _target_medians(
-            _estimate(tm, ev, fam, dp.id_targets, dp.id_samples_per_target, t, K, seed, draw)[-1], T).items()}
-            for draw in range(1, spread_draws + 1)]
-        entry["seed_spread"] = {**{k: [d[k] for d in draws] for k in ("score_svd", "score_svd_dagger")},
-                                "exact_draws": sum(d["score_svd_dagger"] == analytic for d in draws)}
+            "ideal_normal": float(1 / (1 - tm.schedule.alpha_bar[t]) ** 0.5),
+        }
+        draws = [
+            {
+                k: float(np.median(v))
+                for k, v in _target_medians(
+                    _estimate(tm, ev, fam, dp.id_targets, dp.id_samples_per_target, t, K, seed, draw)[-1], T
+                ).items()
+            }
+            for draw in range(1, spread_draws + 1)
+        ]
+        entry["seed_spread"] = {
+            **{k: [d[k] for d in draws] for k in ("score_svd", "score_svd_dagger")},
+            "exact_draws": sum(d["score_svd_dagger"] == analytic for d in draws),
+        }
         result["families"][fam] = entry
         result["t_sweep"]["families"][fam] = _sweep(tm, x0, c, t_sweep, t, K, "t", seed, fam)
         result["K_sweep"]["families"][fam] = _sweep(tm, x0, c, K_sweep, t, K, "K", seed, fam)
     if write:
-
         write_results(preset.name, robot.name, "intrinsic_dim", result)
     return result

@@ -29,8 +29,15 @@ from ikgeo.constraints import Constraint
 from ikgeo.diffusion.ddim import decode_from, invert
 from ikgeo.diffusion.forward_mode import constant_weight_copy, jvp_in_input
 
-__all__ = ["PERCENTILES", "select_pairs", "latent_paths", "decode_paths", "directional_derivative",
-           "diagnostics", "wrapped_distance"]
+__all__ = [
+    "PERCENTILES",
+    "select_pairs",
+    "latent_paths",
+    "decode_paths",
+    "directional_derivative",
+    "diagnostics",
+    "wrapped_distance",
+]
 
 PERCENTILES = (10.0, 32.5, 55.0, 77.5, 100.0)
 
@@ -41,8 +48,9 @@ def wrapped_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.norm(d, axis=-1)
 
 
-def select_pairs(solutions: np.ndarray, percentiles=PERCENTILES, rng: np.random.Generator | None = None,
-                 max_points: int = 400) -> tuple[np.ndarray, np.ndarray]:
+def select_pairs(
+    solutions: np.ndarray, percentiles=PERCENTILES, rng: np.random.Generator | None = None, max_points: int = 400
+) -> tuple[np.ndarray, np.ndarray]:
     """Endpoint pairs (P,2,n) at the given percentiles of pairwise separations, and the separations (P,).
 
     Large solution sets are subsampled to ``max_points`` (seeded) before the O(m²) distances.
@@ -91,7 +99,7 @@ def directional_derivative(tm, x: torch.Tensor, v: torch.Tensor, c: torch.Tensor
 
 def _chunked(fn, *arrays, chunk: int):
     """fn applied to row chunks of equally long tensors, outputs concatenated (bounds peak memory)."""
-    outs = [fn(*(a[i:i + chunk] for a in arrays)) for i in range(0, arrays[0].shape[0], chunk)]
+    outs = [fn(*(a[i : i + chunk] for a in arrays)) for i in range(0, arrays[0].shape[0], chunk)]
     if isinstance(outs[0], tuple):
         return tuple(torch.cat(parts) for parts in zip(*outs))
     return torch.cat(outs)
@@ -99,13 +107,27 @@ def _chunked(fn, *arrays, chunk: int):
 
 @torch.no_grad()
 def _invert(tm, q: np.ndarray, c: torch.Tensor, t_bar: int, refine: int, chunk: int) -> torch.Tensor:
-    return _chunked(lambda x, cc: invert(tm.denoiser, tm.schedule, x, cc, t_bar, refine=refine),
-                    tm.normalizer.encode(q), c, chunk=chunk)
+    return _chunked(
+        lambda x, cc: invert(tm.denoiser, tm.schedule, x, cc, t_bar, refine=refine),
+        tm.normalizer.encode(q),
+        c,
+        chunk=chunk,
+    )
 
 
-def diagnostics(tm, robot, constraint, pairs: np.ndarray, condition: np.ndarray, t_bar: int,
-                n_alpha: int = 21, mode: str = "lin", refine: int = 0, derivatives: bool = True,
-                chunk: int = 4096) -> dict:
+def diagnostics(
+    tm,
+    robot,
+    constraint,
+    pairs: np.ndarray,
+    condition: np.ndarray,
+    t_bar: int,
+    n_alpha: int = 21,
+    mode: str = "lin",
+    refine: int = 0,
+    derivatives: bool = True,
+    chunk: int = 4096,
+) -> dict:
     """Decode the interpolation of every endpoint pair and measure it; batched over targets.
 
     One target: ``constraint`` a :class:`Constraint`, ``pairs`` (P,2,n) rad, ``condition``
@@ -121,8 +143,10 @@ def diagnostics(tm, robot, constraint, pairs: np.ndarray, condition: np.ndarray,
     pairs = np.asarray(pairs)[None] if single else np.asarray(pairs)
     conds = np.asarray(condition, dtype=float).reshape(len(constraints), -1)
     if pairs.ndim != 4 or pairs.shape[0] != len(constraints) or pairs.shape[2] != 2:
-        raise ValueError(f"pairs must be (P,2,n) for one constraint or (G,P,2,n) for G constraints, "
-                         f"got {pairs.shape} for {len(constraints)} constraint(s)")
+        raise ValueError(
+            f"pairs must be (P,2,n) for one constraint or (G,P,2,n) for G constraints, "
+            f"got {pairs.shape} for {len(constraints)} constraint(s)"
+        )
     if derivatives and mode != "lin":
         raise ValueError("derivatives are defined along the straight path (mode='lin')")
     G, P, _, n = pairs.shape

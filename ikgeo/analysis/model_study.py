@@ -63,9 +63,15 @@ def median_ci(errors: np.ndarray, seed: int = 0, n_resamples: int = 2000) -> dic
     med = float(np.nanmedian(e))
     if len(e) < 2:
         return {"median": med, "ci_low": med, "ci_high": med}
-    res = bootstrap((np.arange(len(e)),), lambda idx: np.nanmedian(e[idx.astype(int)]), vectorized=False,
-                    n_resamples=n_resamples, confidence_level=0.95, method="percentile",
-                    random_state=np.random.default_rng(seed))
+    res = bootstrap(
+        (np.arange(len(e)),),
+        lambda idx: np.nanmedian(e[idx.astype(int)]),
+        vectorized=False,
+        n_resamples=n_resamples,
+        confidence_level=0.95,
+        method="percentile",
+        random_state=np.random.default_rng(seed),
+    )
     lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
     return {"median": med, "ci_low": min(lo, med), "ci_high": max(hi, med)}
 
@@ -88,14 +94,15 @@ def learning_curve(robot: str, preset, path=None) -> dict:
     return out
 
 
-def exact_start_latents(solution_sets: list[np.ndarray], normalizer, alpha_bar_last: float, eps: torch.Tensor,
-                        rng: np.random.Generator) -> torch.Tensor:
+def exact_start_latents(
+    solution_sets: list[np.ndarray], normalizer, alpha_bar_last: float, eps: torch.Tensor, rng: np.random.Generator
+) -> torch.Tensor:
     """x_{T−1} (T·S,d) from the exact marginal: √ᾱ·x_0 + √(1−ᾱ)·ε, x_0 the standardised φ of a solution drawn
     uniformly from each target's set (``solution_sets``: T arrays (m_i,n) rad); ``eps`` (T·S,d), S per target."""
     S = len(eps) // len(solution_sets)
     q0 = np.concatenate([sol[rng.integers(0, len(sol), S)] for sol in solution_sets])
     x0 = normalizer.encode(q0).to(eps.dtype)
-    return alpha_bar_last ** 0.5 * x0 + (1 - alpha_bar_last) ** 0.5 * eps
+    return alpha_bar_last**0.5 * x0 + (1 - alpha_bar_last) ** 0.5 * eps
 
 
 def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) -> dict:
@@ -108,13 +115,25 @@ def _family_entries(robot, ds, targets: np.ndarray, q: np.ndarray, seed: int) ->
         sel = np.flatnonzero(ds.target_family[targets] == fi)
         pos, orn = target_errors(robot, ds, targets[sel], q[sel])
         rows = np.median(target_row_errors(robot, ds, targets[sel], q[sel]), axis=0)
-        out[fam] = {"pos_mm": median_ci(pos.reshape(-1, S), seed), "orn_deg": median_ci(orn.reshape(-1, S), seed),
-                    "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows)))}
+        out[fam] = {
+            "pos_mm": median_ci(pos.reshape(-1, S), seed),
+            "orn_deg": median_ci(orn.reshape(-1, S), seed),
+            "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows))),
+        }
     return out
 
 
-def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_targets: int = 30, seed: int = 0,
-                    renoise_passes: int = 2, model=None, write: bool = True, progress: bool = True) -> dict:
+def run_model_study(
+    robot,
+    preset="cpu",
+    samples_per_target: int = 10,
+    train_targets: int = 30,
+    seed: int = 0,
+    renoise_passes: int = 2,
+    model=None,
+    write: bool = True,
+    progress: bool = True,
+) -> dict:
     """Every number of the trained-model page for one robot (see the module docstring).
 
     ``model``: a :class:`ikgeo.diffusion.TrainedModel` to analyse instead of the preset's checkpoint
@@ -122,9 +141,12 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     """
     from tqdm.auto import tqdm
 
-
-    for name, v in (("samples_per_target", samples_per_target), ("train_targets", train_targets),
-                    ("renoise_passes", renoise_passes), ("seed", seed)):
+    for name, v in (
+        ("samples_per_target", samples_per_target),
+        ("train_targets", train_targets),
+        ("renoise_passes", renoise_passes),
+        ("seed", seed),
+    ):
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < (0 if name == "seed" else 1):
             raise ValueError(f"{name} must be a {'non-negative' if name == 'seed' else 'positive'} integer, got {v!r}")
     robot = load_robot(robot) if isinstance(robot, str) else robot
@@ -145,8 +167,12 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     bar.update()
 
     rng = np.random.default_rng(seed)
-    picked = np.concatenate([rng.choice(tids, size=min(train_targets, len(tids)), replace=False)
-                             for tids in (tr.family_targets(f) for f in FAMILY_NAMES)])
+    picked = np.concatenate(
+        [
+            rng.choice(tids, size=min(train_targets, len(tids)), replace=False)
+            for tids in (tr.family_targets(f) for f in FAMILY_NAMES)
+        ]
+    )
     q_train = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, tr.target_condition[picked], S, seed)
     bar.update()
 
@@ -160,23 +186,36 @@ def run_model_study(robot, preset="cpu", samples_per_target: int = 10, train_tar
     q_renoised = q_held
     for _ in range(renoise_passes):
         x0 = tm.normalizer.encode(q_renoised.reshape(chains, -1))
-        q_renoised = sample_held(ab ** 0.5 * x0 + (1 - ab) ** 0.5 * torch.randn(x0.shape, generator=gen))
+        q_renoised = sample_held(ab**0.5 * x0 + (1 - ab) ** 0.5 * torch.randn(x0.shape, generator=gen))
         bar.update()
     bar.close()
 
-    per_kind = {"heldout": _family_entries(robot, ev, held, q_held, seed),
-                "train": _family_entries(robot, tr, picked, q_train, seed),
-                "exact_start": _family_entries(robot, ev, held, q_exact, seed),
-                "renoised": _family_entries(robot, ev, held, q_renoised, seed)}
+    per_kind = {
+        "heldout": _family_entries(robot, ev, held, q_held, seed),
+        "train": _family_entries(robot, tr, picked, q_train, seed),
+        "exact_start": _family_entries(robot, ev, held, q_exact, seed),
+        "renoised": _family_entries(robot, ev, held, q_renoised, seed),
+    }
     train_cfg = preset.for_robot(robot.name).train
-    result = {"params": {"robot": robot.name, "preset": preset.name, "samples_per_target": S,
-                         "train_targets": train_targets, "renoise_passes": renoise_passes, "seed": seed,
-                         "checkpoint_step": tm.step, "alpha_bar_last": ab},
-              "families": {fam: {"k": FAMILIES[fam].k, **{kind: per_kind[kind][fam] for kind in START_KINDS}}
-                           for fam in FAMILY_NAMES},
-              "learning_curve": learning_curve(robot.name, preset, tm.path.parent / "eval.csv"),
-              "cycles": [[0, train_cfg.lr], *[list(r) for r in train_cfg.restarts]] if train_cfg.lr_schedule == "cosine"
-              else []}
+    result = {
+        "params": {
+            "robot": robot.name,
+            "preset": preset.name,
+            "samples_per_target": S,
+            "train_targets": train_targets,
+            "renoise_passes": renoise_passes,
+            "seed": seed,
+            "checkpoint_step": tm.step,
+            "alpha_bar_last": ab,
+        },
+        "families": {
+            fam: {"k": FAMILIES[fam].k, **{kind: per_kind[kind][fam] for kind in START_KINDS}} for fam in FAMILY_NAMES
+        },
+        "learning_curve": learning_curve(robot.name, preset, tm.path.parent / "eval.csv"),
+        "cycles": [[0, train_cfg.lr], *[list(r) for r in train_cfg.restarts]]
+        if train_cfg.lr_schedule == "cosine"
+        else [],
+    }
     if write:
         write_results(preset.name, robot.name, "diffusion", result)
     return result

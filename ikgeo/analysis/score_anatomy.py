@@ -50,8 +50,9 @@ def score_anatomy(S: np.ndarray, q: np.ndarray, Dh: np.ndarray, std: np.ndarray)
     Dh = np.asarray(Dh, dtype=np.float64)
     B, n = q.shape
     if S.shape[:2] != (B, 2 * n) or Dh.shape[0] != B or Dh.shape[2] != n:
-        raise ValueError(f"shapes disagree: S {S.shape}, q {q.shape}, Dh {Dh.shape}; expected S (B,2n,K), "
-                         "q (B,n), Dh (B,k,n)")
+        raise ValueError(
+            f"shapes disagree: S {S.shape}, q {q.shape}, Dh {Dh.shape}; expected S (B,2n,K), q (B,n), Dh (B,k,n)"
+        )
     k = Dh.shape[1]
     J = _phi_jacobian(q, std)
     U, _, _ = np.linalg.svd(J, full_matrices=True)  # (B,2n,2n): first n span the torus tangent

@@ -29,8 +29,16 @@ def _check_t_K(schedule, t, K) -> None:
 
 
 @torch.no_grad()
-def score_matrix(denoiser, schedule, x0: torch.Tensor, c: torch.Tensor, t: int, K: int,
-                 generator: torch.Generator | None = None, chunk: int = 65_536) -> torch.Tensor:
+def score_matrix(
+    denoiser,
+    schedule,
+    x0: torch.Tensor,
+    c: torch.Tensor,
+    t: int,
+    K: int,
+    generator: torch.Generator | None = None,
+    chunk: int = 65_536,
+) -> torch.Tensor:
     """Score matrices S (B,n,K): the scores at K VP perturbations of each x0 (B,n) at step t."""
     _check_t_K(schedule, t, K)
     B, n = x0.shape
@@ -39,7 +47,7 @@ def score_matrix(denoiser, schedule, x0: torch.Tensor, c: torch.Tensor, t: int, 
     xt = (ab**0.5 * x0[:, None, :] + (1 - ab) ** 0.5 * eps).reshape(B * K, n)
     cc = c[:, None, :].expand(B, K, c.shape[-1]).reshape(B * K, -1)
     tt = torch.full((B * K,), t, dtype=torch.long, device=x0.device)
-    out = torch.cat([denoiser(xt[s:s + chunk], tt[s:s + chunk], cc[s:s + chunk]) for s in range(0, B * K, chunk)])
+    out = torch.cat([denoiser(xt[s : s + chunk], tt[s : s + chunk], cc[s : s + chunk]) for s in range(0, B * K, chunk)])
     scores = -out / (1 - ab) ** 0.5
     return scores.reshape(B, K, n).transpose(1, 2)
 
@@ -58,8 +66,15 @@ def gap_estimate(singular_values: np.ndarray, dagger: bool = True) -> np.ndarray
     return n - k_hat
 
 
-def score_svd(denoiser, schedule, x0: torch.Tensor, c: torch.Tensor, t: int = 15, K: int = 50,
-              generator: torch.Generator | None = None) -> dict:
+def score_svd(
+    denoiser,
+    schedule,
+    x0: torch.Tensor,
+    c: torch.Tensor,
+    t: int = 15,
+    K: int = 50,
+    generator: torch.Generator | None = None,
+) -> dict:
     """Score-SVD at samples x0 (B,n) with conditions c (B,15).
 
     Returns ``d_score_svd`` (B,), ``d_score_svd_dagger`` (B,), ``singular_values`` (B,n)
@@ -70,5 +85,9 @@ def score_svd(denoiser, schedule, x0: torch.Tensor, c: torch.Tensor, t: int = 15
     sv = torch.linalg.svdvals(S).numpy()
     if sv.shape[-1] < x0.shape[-1]:  # K < n: rank-limited, pad with zeros
         sv = np.concatenate([sv, np.zeros(sv.shape[:-1] + (x0.shape[-1] - sv.shape[-1],))], axis=-1)
-    return {"d_score_svd": gap_estimate(sv, dagger=False), "d_score_svd_dagger": gap_estimate(sv, dagger=True),
-            "singular_values": sv, "score_matrix": S.numpy()}
+    return {
+        "d_score_svd": gap_estimate(sv, dagger=False),
+        "d_score_svd_dagger": gap_estimate(sv, dagger=True),
+        "singular_values": sv,
+        "score_matrix": S.numpy(),
+    }

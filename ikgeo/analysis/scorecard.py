@@ -34,14 +34,22 @@ __all__ = ["CLOSE", "FACTOR", "PAGES", "error_ratios", "scorecard", "t_bar_margi
 
 _UNIT = {"pos_mm": " mm", "orn_deg": "°"}
 _NAME = {"pos_mm": "position", "orn_deg": "orientation"}
-CLOSE = 0.5    # an ID estimate (a median over targets) counts as exact within this of n − k
-FACTOR = 2.0   # an error "within 2× of the paper": this run ≤ FACTOR × the paper's value
+CLOSE = 0.5  # an ID estimate (a median over targets) counts as exact within this of n − k
+FACTOR = 2.0  # an error "within 2× of the paper": this run ≤ FACTOR × the paper's value
 
 
 def _verdict(section, robot, claim, passed, total, misses, holds=None, caveat: str = "", measured: str = "") -> dict:
-    return {"section": section, "robot": robot, "claim": claim, "passed": passed, "total": total,
-            "holds": (passed == total) if holds is None else holds, "misses": misses, "caveat": caveat,
-            "measured": measured}
+    return {
+        "section": section,
+        "robot": robot,
+        "claim": claim,
+        "passed": passed,
+        "total": total,
+        "holds": (passed == total) if holds is None else holds,
+        "misses": misses,
+        "caveat": caveat,
+        "measured": measured,
+    }
 
 
 def _label(fam: str) -> str:
@@ -54,18 +62,39 @@ def id_verdicts(res: dict, robot: str) -> list[dict]:
     out = []
     for key, name, positive in (("score_svd_dagger", "Score-SVD†", False), ("score_svd", "Score-SVD", True)):
         use = {f: e for f, e in fams.items() if not positive or e["analytic_id"] > 0}
-        miss = [f"{_label(f)}: {e[key]:g} vs {e['analytic_id']}" for f, e in use.items()
-                if abs(e[key] - e["analytic_id"]) >= CLOSE]
+        miss = [
+            f"{_label(f)}: {e[key]:g} vs {e['analytic_id']}"
+            for f, e in use.items()
+            if abs(e[key] - e["analytic_id"]) >= CLOSE
+        ]
         scope = "positive-dimensional condition" if positive else "condition"
-        out.append(_verdict("intrinsic_dim", robot, f"{name} (median over targets) equals n − k on every {scope}",
-                            len(use) - len(miss), len(use), miss, measured=f"t = {t}, K = {res['params']['K']}"))
+        out.append(
+            _verdict(
+                "intrinsic_dim",
+                robot,
+                f"{name} (median over targets) equals n − k on every {scope}",
+                len(use) - len(miss),
+                len(use),
+                miss,
+                measured=f"t = {t}, K = {res['params']['K']}",
+            )
+        )
     tv, miss = res["t_sweep"]["values"], []
     for f, s in res["t_sweep"]["families"].items():
         ok = [v for v, r in zip(tv, s["score_svd_dagger"]) if abs(r["median"] - fams[f]["analytic_id"]) < CLOSE]
         if t not in ok:
             miss.append(f"{_label(f)}: exact at t = " + (f"{min(ok)}–{max(ok)}" if ok else "none of the sweep"))
-    out.append(_verdict("intrinsic_dim", robot, "the canonical t lies inside the range of t where Score-SVD† is "
-                        "exact", len(fams) - len(miss), len(fams), miss, measured=f"t = {t}"))
+    out.append(
+        _verdict(
+            "intrinsic_dim",
+            robot,
+            "the canonical t lies inside the range of t where Score-SVD† is exact",
+            len(fams) - len(miss),
+            len(fams),
+            miss,
+            measured=f"t = {t}",
+        )
+    )
     kv = res["K_sweep"]["values"]
     ambient = len(next(iter(fams.values()))["spectrum_mean"])
     by = min((k for k in kv if k >= 2 * ambient), default=max(kv))
@@ -75,9 +104,18 @@ def id_verdicts(res: dict, robot: str) -> list[dict]:
         start = next((k for i, k in enumerate(kv) if all(exact[i:])), None)
         if start is None or start > by:
             miss.append(f"{_label(f)}: " + (f"exact from K = {start}" if start else "not exact at the largest K"))
-    out.append(_verdict("intrinsic_dim", robot, "Score-SVD† settles at n − k once K reaches twice the ambient "
-                        "dimension (the first K of the sweep at or above it) and stays there", len(fams) - len(miss),
-                        len(fams), miss, measured=f"K ≥ {by}"))
+    out.append(
+        _verdict(
+            "intrinsic_dim",
+            robot,
+            "Score-SVD† settles at n − k once K reaches twice the ambient "
+            "dimension (the first K of the sweep at or above it) and stays there",
+            len(fams) - len(miss),
+            len(fams),
+            miss,
+            measured=f"K ≥ {by}",
+        )
+    )
     high = max(fams, key=lambda f: fams[f]["analytic_id"])
     low = min(fams, key=lambda f: fams[f]["analytic_id"])
     checks = [("mle_nn10", high, -1), ("pca90", high, -1), ("pca99", low, +1)]  # (estimator, family, direction)
@@ -85,10 +123,20 @@ def id_verdicts(res: dict, robot: str) -> list[dict]:
     for key, f, sign in checks:
         v, a = fams[f][key], fams[f]["analytic_id"]
         if v is None or sign * (v - a) < CLOSE:
-            miss.append(f"{ESTIMATOR_LABELS[key]} on {_label(f)}: " + ("no valid samples" if v is None else f"{v:g} vs {a}"))
-    out.append(_verdict("intrinsic_dim", robot, "the neighbourhood baselines drift: MLE and PCA (90 %) "
-                        "underestimate the highest dimension, PCA (99 %) overestimates the lowest",
-                        len(checks) - len(miss), len(checks), miss))
+            miss.append(
+                f"{ESTIMATOR_LABELS[key]} on {_label(f)}: " + ("no valid samples" if v is None else f"{v:g} vs {a}")
+            )
+    out.append(
+        _verdict(
+            "intrinsic_dim",
+            robot,
+            "the neighbourhood baselines drift: MLE and PCA (90 %) "
+            "underestimate the highest dimension, PCA (99 %) overestimates the lowest",
+            len(checks) - len(miss),
+            len(checks),
+            miss,
+        )
+    )
     return out
 
 
@@ -110,8 +158,17 @@ def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
                 ours = (e["lin"].get(metric) or {}).get("median")
                 ref = ((table.get(f) or {}).get("lin", {}).get(metric) or [None])[0]
             if ours is not None and ref:
-                rows.append({"robot": robot, "section": section, "family": f, "metric": metric, "ours": ours,
-                             "paper": ref, "ratio": ours / ref})
+                rows.append(
+                    {
+                        "robot": robot,
+                        "section": section,
+                        "family": f,
+                        "metric": metric,
+                        "ours": ours,
+                        "paper": ref,
+                        "ratio": ours / ref,
+                    }
+                )
     return rows
 
 
@@ -125,8 +182,14 @@ def t_bar_margins(res: dict) -> list[dict]:
         medians = {int(k): v for k, v in e["sweep"]["all"].items()}
         ranked = sorted(medians, key=medians.get)
         auto = len(ranked) > 1 and ranked[0] == e["t_bar"]
-        rows.append({"family": f, "t_bar": e["t_bar"], "runner_up": ranked[1] if auto else None,
-                     "margin": medians[ranked[1]] / medians[ranked[0]] - 1 if auto and medians[ranked[0]] else None})
+        rows.append(
+            {
+                "family": f,
+                "t_bar": e["t_bar"],
+                "runner_up": ranked[1] if auto else None,
+                "margin": medians[ranked[1]] / medians[ranked[0]] - 1 if auto and medians[ranked[0]] else None,
+            }
+        )
     return rows
 
 
@@ -134,54 +197,118 @@ def interp_verdicts(res: dict, robot: str) -> list[dict]:
     """Claims of Section "Linear latent interpolation" on one arm's ``interpolation.json``."""
     fams, out = res["families"], []
     ratios = error_ratios("interpolation", res, robot)
-    miss = [f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.2f} vs {r['paper']:g}{_UNIT[r['metric']]} "
-            f"(×{r['ratio']:.1f})"
-            for r in ratios if r["ratio"] > FACTOR]
-    out.append(_verdict("interpolation", robot, f"the median error of linear interpolation is within {FACTOR:g}× "
-                        "of the paper's on every condition", len(ratios) - len(miss), len(ratios), miss))
+    miss = [
+        f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.2f} vs {r['paper']:g}{_UNIT[r['metric']]} "
+        f"(×{r['ratio']:.1f})"
+        for r in ratios
+        if r["ratio"] > FACTOR
+    ]
+    out.append(
+        _verdict(
+            "interpolation",
+            robot,
+            f"the median error of linear interpolation is within {FACTOR:g}× of the paper's on every condition",
+            len(ratios) - len(miss),
+            len(ratios),
+            miss,
+        )
+    )
     pos = {f: e for f, e in fams.items() if e["analytic_id"] > 0}
-    miss = [f"{_label(f)}: τ {e['tau_med']:.3f} vs random {e['tau_rand']:.3f}" for f, e in pos.items()
-            if not (e["tau_med"] is not None and e["tau_med"] > e["tau_rand"])]
-    out.append(_verdict("interpolation", robot, "the decoded motion lies in the tangent space: median τ above a "
-                        "random direction's √((n−k)/n) on every positive-dimensional condition",
-                        len(pos) - len(miss), len(pos), miss))
+    miss = [
+        f"{_label(f)}: τ {e['tau_med']:.3f} vs random {e['tau_rand']:.3f}"
+        for f, e in pos.items()
+        if not (e["tau_med"] is not None and e["tau_med"] > e["tau_rand"])
+    ]
+    out.append(
+        _verdict(
+            "interpolation",
+            robot,
+            "the decoded motion lies in the tangent space: median τ above a "
+            "random direction's √((n−k)/n) on every positive-dimensional condition",
+            len(pos) - len(miss),
+            len(pos),
+            miss,
+        )
+    )
     discrete = [f for f, e in fams.items() if e["analytic_id"] == 0]
     for f in discrete:
         others = {g: e["rho_med"] for g, e in fams.items() if g != f}
         ratio = min(others.values()) / fams[f]["rho_med"] if fams[f]["rho_med"] else float("inf")
-        out.append(_verdict("interpolation", robot, "on a discrete (ID 0) condition the decoder is nearly constant: "
-                            "ρ at least 10× below every other condition of the arm", None, None,
-                            [] if ratio >= 10 else [f"{_label(f)}: ×{ratio:.1f}"], holds=bool(ratio >= 10),
-                            measured=f"×{ratio:.1f}"))
+        out.append(
+            _verdict(
+                "interpolation",
+                robot,
+                "on a discrete (ID 0) condition the decoder is nearly constant: "
+                "ρ at least 10× below every other condition of the arm",
+                None,
+                None,
+                [] if ratio >= 10 else [f"{_label(f)}: ×{ratio:.1f}"],
+                holds=bool(ratio >= 10),
+                measured=f"×{ratio:.1f}",
+            )
+        )
     return out
 
 
 def sample_verdicts(res: dict, robot: str) -> list[dict]:
     """The sample-quality goal on one arm's ``samples.json`` (paper: Table tab:size-sweep-compare, joint)."""
     ratios = error_ratios("samples", res, robot)
-    miss = [f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.1f} vs {r['paper']:g}{_UNIT[r['metric']]} "
-            f"(×{r['ratio']:.2f})"
-            for r in ratios if r["ratio"] > FACTOR]
-    return [_verdict("samples", robot, f"the median error of DDIM samples is within {FACTOR:g}× of the paper's "
-                     "jointly-trained model on every family", len(ratios) - len(miss), len(ratios), miss)]
+    miss = [
+        f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.1f} vs {r['paper']:g}{_UNIT[r['metric']]} "
+        f"(×{r['ratio']:.2f})"
+        for r in ratios
+        if r["ratio"] > FACTOR
+    ]
+    return [
+        _verdict(
+            "samples",
+            robot,
+            f"the median error of DDIM samples is within {FACTOR:g}× of the paper's "
+            "jointly-trained model on every family",
+            len(ratios) - len(miss),
+            len(ratios),
+            miss,
+        )
+    ]
 
 
 def ablation_verdicts(res: dict, robot: str) -> list[dict]:
     """The training-set-size findings of :func:`ikgeo.analysis.size_ablation.findings`."""
-    return [_verdict("size_ablation", robot, f["claim"], None, None, [] if f["holds"] else [f["evidence"]],
-                     holds=bool(f["holds"]),
-                     caveat=("undertrained per-family models: " + ", ".join(_label(g) for g in f["undertrained"])
-                             if f["undertrained"] else "")) for f in findings(res)]
+    return [
+        _verdict(
+            "size_ablation",
+            robot,
+            f["claim"],
+            None,
+            None,
+            [] if f["holds"] else [f["evidence"]],
+            holds=bool(f["holds"]),
+            caveat=(
+                "undertrained per-family models: " + ", ".join(_label(g) for g in f["undertrained"])
+                if f["undertrained"]
+                else ""
+            ),
+        )
+        for f in findings(res)
+    ]
 
 
 # results file -> the function that turns it into verdicts (file contents, robot)
-VERDICTS = {"intrinsic_dim": id_verdicts, "interpolation": interp_verdicts, "samples": sample_verdicts,
-            "size_ablation": ablation_verdicts}
+VERDICTS = {
+    "intrinsic_dim": id_verdicts,
+    "interpolation": interp_verdicts,
+    "samples": sample_verdicts,
+    "size_ablation": ablation_verdicts,
+}
 
 
 # results file -> the book page (``book/results/<page>_<robot>``) that shows its evidence
-PAGES = {"intrinsic_dim": "intrinsic_dimension", "interpolation": "interpolation", "samples": "diffusion",
-         "size_ablation": "size_ablation"}
+PAGES = {
+    "intrinsic_dim": "intrinsic_dimension",
+    "interpolation": "interpolation",
+    "samples": "diffusion",
+    "size_ablation": "size_ablation",
+}
 
 
 def scorecard(preset: str = "cpu", robots=None, write: bool = False) -> list[dict]:
@@ -204,6 +331,7 @@ def scorecard(preset: str = "cpu", robots=None, write: bool = False) -> list[dic
                 continue
             out.extend(make(res, robot))
     if write:
-        write_json(results_dir(preset) / "summary.json", {"preset": preset, "robots": robots, "verdicts": out},
-                   indent=2)
+        write_json(
+            results_dir(preset) / "summary.json", {"preset": preset, "robots": robots, "verdicts": out}, indent=2
+        )
     return out

@@ -38,14 +38,14 @@ from ikgeo.paths import cache_dir, read_results, results_dir, write_json, write_
 from ikgeo.presets import ABLATIONS, content_hash, get_preset
 from ikgeo.robots import ROBOTS, load_robot
 
-__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "section_results", "cell_dir", "findings",
-           "EXECUTORS"]
+__all__ = ["Cell", "cells", "run_cell", "run_sweep", "collect", "section_results", "cell_dir", "findings", "EXECUTORS"]
 
 EXECUTORS = ("local", "slurm")
 
 
 class Cell(NamedTuple):
     """One per-family model of the sweep."""
+
     robot: str
     family: str
     size: int
@@ -53,7 +53,6 @@ class Cell(NamedTuple):
 
 
 def _settings(preset_name: str):
-
     preset = get_preset(preset_name)
     return preset, ABLATIONS[preset.name], content_hash(ABLATIONS[preset.name])
 
@@ -93,7 +92,6 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
 
     import torch
 
-
     cell = Cell(*cell)
     out = cell_dir(cell)
     done = out / "result.json"
@@ -106,27 +104,51 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
     t0 = time.perf_counter()
     ds = _subset(data.build(robot, preset, "train", progress=False), cell.family, cell.size, abl.seed)
     out.mkdir(parents=True, exist_ok=True)
-    train(robot, preset, resume=True, device="auto", out_dir=out, progress=progress, dataset=ds,
-          model_config=abl.model, train_config=abl.train,
-          identity_extra={"ablation": key, "family": cell.family, "size": cell.size})
+    train(
+        robot,
+        preset,
+        resume=True,
+        device="auto",
+        out_dir=out,
+        progress=progress,
+        dataset=ds,
+        model_config=abl.model,
+        train_config=abl.train,
+        identity_extra={"ablation": key, "family": cell.family, "size": cell.size},
+    )
     tm = load_model(robot, preset, path=out / "ema.pt")  # evaluation on the CPU
     ev = data.build(robot, preset, "eval", progress=False)
     tids = ev.family_targets(cell.family)
-    q = sample_targets(tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], abl.samples_per_target,
-                       abl.seed)
+    q = sample_targets(
+        tm.denoiser, tm.normalizer, tm.schedule, ev.target_condition[tids], abl.samples_per_target, abl.seed
+    )
     pos, orn = target_errors(robot, ev, tids, q)
-    result = {"robot": cell.robot, "family": cell.family, "size": cell.size, "preset": cell.preset, "key": key,
-              "pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
-              "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
-              "samples": int(len(pos)), "targets": int(len(tids)), "steps": abl.train.steps,
-              "wall_s": round(time.perf_counter() - t0, 1)}
+    result = {
+        "robot": cell.robot,
+        "family": cell.family,
+        "size": cell.size,
+        "preset": cell.preset,
+        "key": key,
+        "pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
+        "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
+        "samples": int(len(pos)),
+        "targets": int(len(tids)),
+        "steps": abl.train.steps,
+        "wall_s": round(time.perf_counter() - t0, 1),
+    }
     write_json(done, result)
     (out / "resume.pt").unlink(missing_ok=True)  # the finished cell needs only ema.pt and result.json
     return result
 
 
-def run_sweep(todo: list[Cell], executor: str = "local", jobs: int = 2, progress: bool = True,
-              slurm_folder: str | Path = "slurm_logs", slurm_params: dict | None = None) -> list[dict]:
+def run_sweep(
+    todo: list[Cell],
+    executor: str = "local",
+    jobs: int = 2,
+    progress: bool = True,
+    slurm_folder: str | Path = "slurm_logs",
+    slurm_params: dict | None = None,
+) -> list[dict]:
     """Run every unfinished cell; finished ones are read back. Returns the results in ``todo`` order.
 
     ``local``: ``jobs`` processes on this machine (one torch thread each). ``slurm``: one
@@ -184,18 +206,34 @@ def collect(robot: str, preset: str = "cpu", write: bool = True) -> dict:
         for n in sorted(abl.sizes):
             f = cell_dir(Cell(rob.name, fam, n, preset)) / "result.json"
             if not f.exists():
-                raise FileNotFoundError(f"cell {rob.name} {fam} N={n} has not run; run: "
-                                        f"python -m ikgeo ablation --preset {preset} --robot {rob.name}")
+                raise FileNotFoundError(
+                    f"cell {rob.name} {fam} N={n} has not run; run: "
+                    f"python -m ikgeo ablation --preset {preset} --robot {rob.name}"
+                )
             rows.append(json.loads(f.read_text()))
         k = get_family(fam).k
-        fams[fam] = {"analytic_id": rob.n - k, "k": k, "sizes": [r["size"] for r in rows],
-                     "pos_mm": [r["pos_mm"] for r in rows], "orn_deg": [r["orn_deg"] for r in rows],
-                     "wall_s": [r["wall_s"] for r in rows],
-                     "joint": None if joint is None else {m: joint[fam].get(m) for m in ("pos_mm", "orn_deg")}}
-    result = {"params": {"robot": rob.name, "preset": preset, "key": key, "sizes": list(sorted(abl.sizes)),
-                         "model": asdict(abl.model), "train": asdict(abl.train),
-                         "samples_per_target": abl.samples_per_target, "seed": abl.seed},
-              "families": fams}
+        fams[fam] = {
+            "analytic_id": rob.n - k,
+            "k": k,
+            "sizes": [r["size"] for r in rows],
+            "pos_mm": [r["pos_mm"] for r in rows],
+            "orn_deg": [r["orn_deg"] for r in rows],
+            "wall_s": [r["wall_s"] for r in rows],
+            "joint": None if joint is None else {m: joint[fam].get(m) for m in ("pos_mm", "orn_deg")},
+        }
+    result = {
+        "params": {
+            "robot": rob.name,
+            "preset": preset,
+            "key": key,
+            "sizes": list(sorted(abl.sizes)),
+            "model": asdict(abl.model),
+            "train": asdict(abl.train),
+            "samples_per_target": abl.samples_per_target,
+            "seed": abl.seed,
+        },
+        "families": fams,
+    }
     result = json.loads(json.dumps(result))  # JSON-native (tuples → lists): what is returned is what is written
     if write:
         write_results(preset, rob.name, "size_ablation", result)
@@ -251,26 +289,38 @@ def findings(result: dict) -> list[dict]:
     high = {f: _gain(e) for f, e in fams.items() if e["k"] == 4}
     fmt = lambda d: ", ".join(f"{f} {g:.2f}×" for f, g in d.items())  # noqa: E731
     out = [
-        {"claim": "low-codimension families reach low error with little data",
-         "holds": max(low.values()) < min(high.values()),
-         "evidence": f"gain from N_min to N_max: k ≤ 2: {fmt(low)}; k = 4: {fmt(high)}"},
-        {"claim": "high-codimension families improve across the range",
-         "holds": all(g >= 1.5 and np.argmin(fams[f][_primary(fams[f])]) == len(fams[f]["sizes"]) - 1
-                      for f, g in high.items()),
-         "evidence": "; ".join(f"{f}: " + " → ".join(f"{v:.1f}" for v in fams[f][_primary(fams[f])])
-                               for f in high)},
+        {
+            "claim": "low-codimension families reach low error with little data",
+            "holds": max(low.values()) < min(high.values()),
+            "evidence": f"gain from N_min to N_max: k ≤ 2: {fmt(low)}; k = 4: {fmt(high)}",
+        },
+        {
+            "claim": "high-codimension families improve across the range",
+            "holds": all(
+                g >= 1.5 and np.argmin(fams[f][_primary(fams[f])]) == len(fams[f]["sizes"]) - 1 for f, g in high.items()
+            ),
+            "evidence": "; ".join(f"{f}: " + " → ".join(f"{v:.1f}" for v in fams[f][_primary(fams[f])]) for f in high),
+        },
     ]
     if robot == "panda":
         g = _gain(fams["se3"], "orn_deg")
-        out.append({"claim": "Franka SE(3) behaves like a low-codimension family",
-                    "holds": g <= max(low.values()),
-                    "evidence": f"SE(3) orientation gain {g:.2f}× vs low-codimension gains {fmt(low)}"})
+        out.append(
+            {
+                "claim": "Franka SE(3) behaves like a low-codimension family",
+                "holds": g <= max(low.values()),
+                "evidence": f"SE(3) orientation gain {g:.2f}× vs low-codimension gains {fmt(low)}",
+            }
+        )
     else:
         first = {f: e["pos_mm"][0] for f, e in fams.items() if e["pos_mm"][0] is not None}
         rank = sorted(first, key=first.get, reverse=True).index("se3") + 1
-        out.append({"claim": "UR5 SE(3) is the hardest condition",
-                    "holds": rank <= 2,
-                    "evidence": f"SE(3) position error at N_min {first['se3']:.1f} mm ranks {rank} of {len(first)}"})
+        out.append(
+            {
+                "claim": "UR5 SE(3) is the hardest condition",
+                "holds": rank <= 2,
+                "evidence": f"SE(3) position error at N_min {first['se3']:.1f} mm ranks {rank} of {len(first)}",
+            }
+        )
     worse = []
     for f, e in fams.items():
         if e["joint"] is None:
@@ -279,10 +329,19 @@ def findings(result: dict) -> list[dict]:
             if e[m][-1] is not None and e["joint"][m] is not None and e["joint"][m] >= e[m][-1]:
                 worse.append(f"{f} {m} (joint {e['joint'][m]:.1f} vs per-family {e[m][-1]:.1f})")
     have_joint = any(e["joint"] is not None for e in fams.values())
-    out.append({"claim": "the jointly-trained model beats the per-family models on every family",
-                "holds": have_joint and not worse,
-                "evidence": ("no samples.json of the jointly-trained model" if not have_joint else
-                             "joint lower everywhere" if not worse else "not lower on: " + "; ".join(worse))})
+    out.append(
+        {
+            "claim": "the jointly-trained model beats the per-family models on every family",
+            "holds": have_joint and not worse,
+            "evidence": (
+                "no samples.json of the jointly-trained model"
+                if not have_joint
+                else "joint lower everywhere"
+                if not worse
+                else "not lower on: " + "; ".join(worse)
+            ),
+        }
+    )
     scopes = [set(low) | set(high), set(high), {"se3"} | (set(low) if robot == "panda" else set()), set(fams)]
     for claim, scope in zip(out, scopes):
         claim["undertrained"] = [f for f in fams if f in scope and f in under]

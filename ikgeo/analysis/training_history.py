@@ -74,8 +74,16 @@ from ikgeo.paths import atomic_write, cache_dir, read_results, results_dir, run_
 from ikgeo.presets import get_preset
 from ikgeo.robots import load_robot
 
-__all__ = ["HORIZON", "STUDIES", "Checkpoint", "committed_checkpoints", "exact_targets", "extrapolate",
-           "run_history_study", "stored_results_file"]
+__all__ = [
+    "HORIZON",
+    "STUDIES",
+    "Checkpoint",
+    "committed_checkpoints",
+    "exact_targets",
+    "extrapolate",
+    "run_history_study",
+    "stored_results_file",
+]
 
 _SAME_RUN = ("robot", "preset", "data_key", "model_config")  # meta.json keys that must match the current run's
 
@@ -108,19 +116,25 @@ def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) 
     folder = run_dir(robot, preset) if folder is None else Path(folder)
     meta_file = folder / "meta.json"
     if not meta_file.exists():
-        raise FileNotFoundError(f"no checkpoint at {folder}; train it with: "
-                                f"python -m ikgeo train --robot {robot} --preset {preset.name}")
+        raise FileNotFoundError(
+            f"no checkpoint at {folder}; train it with: python -m ikgeo train --robot {robot} --preset {preset.name}"
+        )
     current = json.loads(meta_file.read_text())
-    found = {int(current["steps"]): Checkpoint(int(current["steps"]), None, folder / "ema.pt",
-                                               current["ema_sha256"], current.get("wall_seconds"))}
+    found = {
+        int(current["steps"]): Checkpoint(
+            int(current["steps"]), None, folder / "ema.pt", current["ema_sha256"], current.get("wall_seconds")
+        )
+    }
     try:
         top = Path(_git(folder, "rev-parse", "--show-toplevel").strip())
         rel = folder.resolve().relative_to(top.resolve()).as_posix()
         commits = _git(top, "log", "--format=%H", "--", f"{rel}/meta.json").split()
     except (subprocess.CalledProcessError, FileNotFoundError, ValueError):
-        warnings.warn(f"{folder} is not in a git clone, so only its current checkpoint is available (the earlier "
-                      "ones live in the project's git history; in a shallow clone run `git fetch --unshallow`)",
-                      stacklevel=2)
+        warnings.warn(
+            f"{folder} is not in a git clone, so only its current checkpoint is available (the earlier "
+            "ones live in the project's git history; in a shallow clone run `git fetch --unshallow`)",
+            stacklevel=2,
+        )
         return list(found.values())
     cache = cache_dir() / "history" / folder.name
     for commit in commits:
@@ -140,7 +154,9 @@ def committed_checkpoints(robot: str, preset="cpu", folder: Path | None = None) 
             if hashlib.sha256(blob).hexdigest() != meta["ema_sha256"]:
                 raise RuntimeError(f"ema.pt of commit {commit[:10]} does not match the sha256 in its meta.json")
             path.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write(path, lambda tmp, blob=blob: tmp.write_bytes(blob))  # unique temporaries: two processes may extract the same one
+            atomic_write(
+                path, lambda tmp, blob=blob: tmp.write_bytes(blob)
+            )  # unique temporaries: two processes may extract the same one
         found[step] = Checkpoint(step, commit, path, meta["ema_sha256"], meta.get("wall_seconds"))
     return [found[s] for s in sorted(found)]
 
@@ -167,7 +183,9 @@ def extrapolate(steps, ratios, factor: float = FACTOR) -> dict:
 def _defaults(fn) -> dict:
     import inspect
 
-    return {k: v.default for k, v in inspect.signature(fn).parameters.items() if v.default is not inspect.Parameter.empty}
+    return {
+        k: v.default for k, v in inspect.signature(fn).parameters.items() if v.default is not inspect.Parameter.empty
+    }
 
 
 def _reuse(preset, robot: str, step: int, seed: int):
@@ -181,16 +199,26 @@ def _reuse(preset, robot: str, step: int, seed: int):
     d_sm, d_id = _defaults(evaluate.samples_report), _defaults(id_study.run_id_study)
     d_in = _defaults(interp_study.run_interpolation_study)
     grid = [g for g in d_in["t_bar_grid"] if g <= preset.diffusion.T - 1]
-    same = [sm["checkpoint_step"] == step, sm["samples_per_target"] == d_sm["samples_per_target"],
-            idp["checkpoint_step"] == step, idp["seed"] == seed, idp["t"] == d_id["t"], idp["K"] == d_id["K"],
-            idp["baseline_samples_per_target"] == d_id["baseline_samples"],
-            idp.get("spread_draws") == d_id["spread_draws"],
-            out["intrinsic_dim"]["t_sweep"]["values"] == list(d_id["t_sweep"]),
-            out["intrinsic_dim"]["K_sweep"]["values"] == list(d_id["K_sweep"]),
-            inp["checkpoint_step"] == step, inp["seed"] == seed, inp["t_bar"] == d_in["t_bar"],
-            inp["n_alpha"] == d_in["n_alpha"], inp["targets"] == preset.data.eval_targets,
-            inp["sweep_targets"] == d_in["sweep_targets"], inp["refine"] == d_in["refine"],
-            inp["t_bar_grid"] == grid]
+    same = [
+        sm["checkpoint_step"] == step,
+        sm["samples_per_target"] == d_sm["samples_per_target"],
+        idp["checkpoint_step"] == step,
+        idp["seed"] == seed,
+        idp["t"] == d_id["t"],
+        idp["K"] == d_id["K"],
+        idp["baseline_samples_per_target"] == d_id["baseline_samples"],
+        idp.get("spread_draws") == d_id["spread_draws"],
+        out["intrinsic_dim"]["t_sweep"]["values"] == list(d_id["t_sweep"]),
+        out["intrinsic_dim"]["K_sweep"]["values"] == list(d_id["K_sweep"]),
+        inp["checkpoint_step"] == step,
+        inp["seed"] == seed,
+        inp["t_bar"] == d_in["t_bar"],
+        inp["n_alpha"] == d_in["n_alpha"],
+        inp["targets"] == preset.data.eval_targets,
+        inp["sweep_targets"] == d_in["sweep_targets"],
+        inp["refine"] == d_in["refine"],
+        inp["t_bar_grid"] == grid,
+    ]
     return out if all(same) else None
 
 
@@ -201,8 +229,12 @@ def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
     """Cache key of each of one checkpoint's three results (study name → key): its sha256, the seed, that study's
     parameters and the data version. The code each result was measured with is kept beside it (``study_code``) and
     checked on reading (:func:`_read_stored`)."""
-    return {study: hashlib.sha256(json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True,
-                                             default=list).encode()).hexdigest()[:16] for study in STUDIES}
+    return {
+        study: hashlib.sha256(
+            json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True, default=list).encode()
+        ).hexdigest()[:16]
+        for study in STUDIES
+    }
 
 
 def exact_targets(id_family: dict) -> int:
@@ -211,8 +243,9 @@ def exact_targets(id_family: dict) -> int:
     return int(sum(v == id_family["analytic_id"] for v in id_family["per_target"]["score_svd_dagger"]))
 
 
-def stored_results_file(robot: str, preset: str, ck: Checkpoint, seed: int = 0,
-                        study_parameters: dict | None = None) -> Path:
+def stored_results_file(
+    robot: str, preset: str, ck: Checkpoint, seed: int = 0, study_parameters: dict | None = None
+) -> Path:
     """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
     are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
     fresh clone does not measure the earlier checkpoints again (tens of minutes each at ``cpu``); any other
@@ -236,8 +269,11 @@ def _read_stored(path: Path, keys: dict[str, str], current: set[str] | None = No
     kept = json.loads(path.read_text())
     current = current_fingerprints() if current is None else current
     code = kept.get("study_code", {})
-    return {name: kept[name] for name in STUDIES if kept.get("study_keys", {}).get(name) == keys[name]
-            and name in code and not missing(code[name], current)}
+    return {
+        name: kept[name]
+        for name in STUDIES
+        if kept.get("study_keys", {}).get(name) == keys[name] and name in code and not missing(code[name], current)
+    }
 
 
 def _read_code(path: Path) -> dict[str, list[str]]:
@@ -246,8 +282,16 @@ def _read_code(path: Path) -> dict[str, list[str]]:
 
 
 def _write_stored(path: Path, keys: dict[str, str], ck: Checkpoint, res: dict, code: dict[str, list[str]]) -> None:
-    write_json(path, {"study_keys": keys, "study_code": {k: code[k] for k in STUDIES}, "step": ck.step,
-                      "sha256": ck.sha256, **{k: res[k] for k in STUDIES}})
+    write_json(
+        path,
+        {
+            "study_keys": keys,
+            "study_code": {k: code[k] for k in STUDIES},
+            "step": ck.step,
+            "sha256": ck.sha256,
+            **{k: res[k] for k in STUDIES},
+        },
+    )
 
 
 def _current_code(robot: str, preset: str, study: str, current: set[str]) -> list[str] | None:
@@ -262,9 +306,16 @@ def _current_code(robot: str, preset: str, study: str, current: set[str]) -> lis
     return None
 
 
-def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None = None, seed: int = 0,
-                      study_parameters: dict | None = None, reuse_results: bool = True, write: bool = True,
-                      progress: bool = True) -> dict:
+def run_history_study(
+    robot,
+    preset="cpu",
+    checkpoints: list[Checkpoint] | None = None,
+    seed: int = 0,
+    study_parameters: dict | None = None,
+    reuse_results: bool = True,
+    write: bool = True,
+    progress: bool = True,
+) -> dict:
     """Measure every checkpoint of the run (default: :func:`committed_checkpoints`) with the sections' own
     studies; see the module docstring for the keys. ``study_parameters``: keyword arguments for the studies
     other than their defaults, ``{"samples": {...}, "intrinsic_dim": {...}, "interpolation": {...}}`` (e.g.
@@ -273,18 +324,19 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
     defaults and ``seed`` (``python -m ikgeo samples`` and the pages' default parameters)."""
     from tqdm.auto import tqdm
 
-
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
-    cks = committed_checkpoints(robot.name, preset) if checkpoints is None else sorted(checkpoints,
-                                                                                     key=lambda c: c.step)
+    cks = (
+        committed_checkpoints(robot.name, preset) if checkpoints is None else sorted(checkpoints, key=lambda c: c.step)
+    )
     if not cks:
         raise ValueError("checkpoints must hold at least one Checkpoint")
     kw = dict(study_parameters or {})
     unknown = set(kw) - set(STUDIES)
     if unknown:
-        raise ValueError(f"study_parameters keys must be among 'samples', 'intrinsic_dim', 'interpolation', "
-                         f"got {sorted(unknown)}")
+        raise ValueError(
+            f"study_parameters keys must be among 'samples', 'intrinsic_dim', 'interpolation', got {sorted(unknown)}"
+        )
     per_step = []
     index = package_index()
     current = index.all_fingerprints()
@@ -308,11 +360,13 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
                 if name == "samples":
                     res[name] = evaluate.samples_report(tm, robot, preset, seed=seed, **kw.get("samples", {}))
                 elif name == "intrinsic_dim":
-                    res[name] = id_study.run_id_study(robot, preset, seed=seed, model=tm, write=False,
-                                                      progress=False, **kw.get("intrinsic_dim", {}))
+                    res[name] = id_study.run_id_study(
+                        robot, preset, seed=seed, model=tm, write=False, progress=False, **kw.get("intrinsic_dim", {})
+                    )
                 else:
-                    res[name] = interp_study.run_interpolation_study(robot, preset, seed=seed, model=tm, write=False,
-                                                                     progress=False, **kw.get("interpolation", {}))
+                    res[name] = interp_study.run_interpolation_study(
+                        robot, preset, seed=seed, model=tm, write=False, progress=False, **kw.get("interpolation", {})
+                    )
             code[name] = fingerprint_of(loading.executed | trace.executed, index)
         if len(kept) < len(STUDIES):
             _write_stored(store, keys, ck, res, code)
@@ -320,46 +374,78 @@ def run_history_study(robot, preset="cpu", checkpoints: list[Checkpoint] | None 
         per_step.append(res)
     steps = [ck.step for ck in cks]
     id_params = per_step[-1]["intrinsic_dim"]["params"]
-    out = {"params": {"robot": robot.name, "preset": preset.name, "seed": seed, "t": id_params["t"],
-                      "K": id_params["K"], "study_parameters": kw, "steps": steps,
-                      "commits": [ck.commit for ck in cks], "sha256": [ck.sha256 for ck in cks],
-                      "wall_seconds": [ck.wall_seconds for ck in cks]},
-           "samples": {}, "intrinsic_dim": {}, "interpolation": {}, "verdicts": [], "ratios": [], "extrapolation": []}
+    out = {
+        "params": {
+            "robot": robot.name,
+            "preset": preset.name,
+            "seed": seed,
+            "t": id_params["t"],
+            "K": id_params["K"],
+            "study_parameters": kw,
+            "steps": steps,
+            "commits": [ck.commit for ck in cks],
+            "sha256": [ck.sha256 for ck in cks],
+            "wall_seconds": [ck.wall_seconds for ck in cks],
+        },
+        "samples": {},
+        "intrinsic_dim": {},
+        "interpolation": {},
+        "verdicts": [],
+        "ratios": [],
+        "extrapolation": [],
+    }
     for fam in FAMILY_NAMES:
         first = per_step[0]["samples"]["families"][fam]
-        out["samples"][fam] = {**{m: [r["samples"]["families"][fam][m] for r in per_step] for m in ("pos_mm", "orn_deg")},
-                               "paper_pos_mm": first["paper_pos_mm"], "paper_orn_deg": first["paper_orn_deg"]}
+        out["samples"][fam] = {
+            **{m: [r["samples"]["families"][fam][m] for r in per_step] for m in ("pos_mm", "orn_deg")},
+            "paper_pos_mm": first["paper_pos_mm"],
+            "paper_orn_deg": first["paper_orn_deg"],
+        }
         ids = [r["intrinsic_dim"]["families"][fam] for r in per_step]
         analytic = ids[0]["analytic_id"]
         out["intrinsic_dim"][fam] = {
-            "analytic_id": analytic, "score_svd": [e["score_svd"] for e in ids],
+            "analytic_id": analytic,
+            "score_svd": [e["score_svd"] for e in ids],
             "score_svd_dagger": [e["score_svd_dagger"] for e in ids],
             "exact_fraction": [e["exact_fraction"] for e in ids],
             "exact_targets": [exact_targets(e) for e in ids],
             "targets": len(ids[0]["per_target"]["score_svd_dagger"]),
             "exact_draws": [e["seed_spread"]["exact_draws"] for e in ids],
-            "spread_draws": per_step[-1]["intrinsic_dim"]["params"]["spread_draws"]}
+            "spread_draws": per_step[-1]["intrinsic_dim"]["params"]["spread_draws"],
+        }
         ins = [r["interpolation"]["families"][fam] for r in per_step]
         out["interpolation"][fam] = {
             "t_bar": [e["t_bar"] for e in ins],
             **{m: [(e["lin"].get(m) or {}).get("median") for e in ins] for m in ("pos_mm", "orn_deg")},
-            "tau_med": [e["tau_med"] for e in ins], "rho_med": [e["rho_med"] for e in ins]}
+            "tau_med": [e["tau_med"] for e in ins],
+            "rho_med": [e["rho_med"] for e in ins],
+        }
     for res in per_step:
-        out["verdicts"].append([*sample_verdicts(res["samples"], robot.name),
-                                *id_verdicts(res["intrinsic_dim"], robot.name),
-                                *interp_verdicts(res["interpolation"], robot.name)])
+        out["verdicts"].append(
+            [
+                *sample_verdicts(res["samples"], robot.name),
+                *id_verdicts(res["intrinsic_dim"], robot.name),
+                *interp_verdicts(res["interpolation"], robot.name),
+            ]
+        )
     for section in ("samples", "interpolation"):
-        rows = [{(r["family"], r["metric"]): r for r in error_ratios(section, res[section], robot.name)}
-                for res in per_step]
+        rows = [
+            {(r["family"], r["metric"]): r for r in error_ratios(section, res[section], robot.name)} for res in per_step
+        ]
         for key in dict.fromkeys(k for row in rows for k in row):  # every (family, metric) the paper reports
             ratios = [row[key]["ratio"] if key in row else None for row in rows]
-            entry = {"section": section, "family": key[0], "metric": key[1],
-                     "paper": next(row[key]["paper"] for row in rows if key in row), "ratio": ratios}
+            entry = {
+                "section": section,
+                "family": key[0],
+                "metric": key[1],
+                "paper": next(row[key]["paper"] for row in rows if key in row),
+                "ratio": ratios,
+            }
             out["ratios"].append(entry)
             if ratios[-1] is not None and ratios[-1] > FACTOR:
-                out["extrapolation"].append({**entry, **extrapolate(steps, [np.nan if r is None else r
-                                                                            for r in ratios])})
+                out["extrapolation"].append(
+                    {**entry, **extrapolate(steps, [np.nan if r is None else r for r in ratios])}
+                )
     if write:
-
         write_results(preset.name, robot.name, "training_history", out)
     return out

@@ -15,13 +15,26 @@ from ikgeo.paths import run_dir
 from ikgeo.presets import get_preset
 from ikgeo.robots import load_robot
 
-__all__ = ["TrainedModel", "load_model", "model_for", "build_denoiser", "Denoiser", "ModelConfig", "Normalizer", "Schedule",
-           "phi", "sample", "invert", "decode_from"]
+__all__ = [
+    "TrainedModel",
+    "load_model",
+    "model_for",
+    "build_denoiser",
+    "Denoiser",
+    "ModelConfig",
+    "Normalizer",
+    "Schedule",
+    "phi",
+    "sample",
+    "invert",
+    "decode_from",
+]
 
 
 @dataclass
 class TrainedModel:
     """A trained denoiser (EMA weights, eval mode) with its normaliser and schedule."""
+
     robot: str
     preset: str
     denoiser: Denoiser
@@ -39,14 +52,16 @@ def load_model(robot: str, preset="cpu", device: str = "cpu", path: Path | None 
     preset = get_preset(preset)
     file = Path(path) if path else run_dir(robot, preset) / "ema.pt"
     if not file.exists():
-        raise FileNotFoundError(f"no checkpoint at {file}; train it with: "
-                                f"python -m ikgeo train --robot {robot} --preset {preset.name}")
+        raise FileNotFoundError(
+            f"no checkpoint at {file}; train it with: python -m ikgeo train --robot {robot} --preset {preset.name}"
+        )
     st = torch.load(file, map_location=device, weights_only=False)
     net = Denoiser(st["dim"], 15, ModelConfig(**st["model_config"])).to(device)
     net.load_state_dict(st["state_dict"])
     net.eval().requires_grad_(False)
-    return TrainedModel(robot, preset.name, net, Normalizer.from_state(st["normalizer"]),
-                        Schedule(**st["diffusion"]), file, st["step"])
+    return TrainedModel(
+        robot, preset.name, net, Normalizer.from_state(st["normalizer"]), Schedule(**st["diffusion"]), file, st["step"]
+    )
 
 
 def model_for(robot, preset="cpu", model: TrainedModel | None = None) -> TrainedModel:
@@ -62,6 +77,8 @@ def model_for(robot, preset="cpu", model: TrainedModel | None = None) -> Trained
         raise TypeError(f"model must be an ikgeo.diffusion.TrainedModel or None, got {type(model).__name__}")
     dim = getattr(model.denoiser, "dim", None)
     if dim != 2 * robot.n:
-        raise ValueError(f"model's denoiser must have dim = 2n = {2 * robot.n} for {robot.name} (φ(q) = (sin q, "
-                         f"cos q)), got dim = {dim!r}")
+        raise ValueError(
+            f"model's denoiser must have dim = 2n = {2 * robot.n} for {robot.name} (φ(q) = (sin q, "
+            f"cos q)), got dim = {dim!r}"
+        )
     return model

@@ -21,8 +21,17 @@ def start_noise(count: int, dim: int, seed: int, chunk: int = 4096) -> torch.Ten
 
 
 @torch.no_grad()
-def sample_targets(denoiser, normalizer, schedule, conditions: np.ndarray, samples_per_target: int, seed: int,
-                   device="cpu", chunk: int = 4096, start: torch.Tensor | None = None) -> np.ndarray:
+def sample_targets(
+    denoiser,
+    normalizer,
+    schedule,
+    conditions: np.ndarray,
+    samples_per_target: int,
+    seed: int,
+    device="cpu",
+    chunk: int = 4096,
+    start: torch.Tensor | None = None,
+) -> np.ndarray:
     """Joint-space DDIM samples (T,S,n) rad for target conditions (T,15), S per target, the chains started from
     ``start`` (T·S,d), x_{T−1} of each chain in target order, or by default from :func:`start_noise` of ``seed``."""
     c = torch.as_tensor(np.repeat(conditions, samples_per_target, axis=0), dtype=torch.float32, device=device)
@@ -30,7 +39,7 @@ def sample_targets(denoiser, normalizer, schedule, conditions: np.ndarray, sampl
     x_start = x_start.to(device=device, dtype=torch.float32)
     out = []
     for s in range(0, len(c), chunk):
-        x0 = decode_from(denoiser, schedule, x_start[s:s + chunk], c[s:s + chunk], schedule.T - 1)
+        x0 = decode_from(denoiser, schedule, x_start[s : s + chunk], c[s : s + chunk], schedule.T - 1)
         out.append(normalizer.decode(x0).cpu().numpy().astype(np.float64))
     q = np.concatenate(out)
     return q.reshape(len(conditions), samples_per_target, -1)
@@ -49,8 +58,17 @@ def target_row_errors(robot, ev, targets: np.ndarray, q: np.ndarray) -> np.ndarr
     return np.concatenate([ev.constraint(t).row_errors(robot, robot.wrap(qt)) for t, qt in zip(targets, q)])
 
 
-def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_target: int = 10, device="cpu",
-                  progress: bool = False, seed: int = 0) -> dict:
+def sample_errors(
+    denoiser,
+    normalizer,
+    schedule,
+    robot,
+    preset,
+    samples_per_target: int = 10,
+    device="cpu",
+    progress: bool = False,
+    seed: int = 0,
+) -> dict:
     """Per family: median position error (mm) and orientation error (deg) of DDIM samples.
 
     Targets: every held-out target of the ``eval`` split; ``None`` where the family does not
@@ -66,10 +84,12 @@ def sample_errors(denoiser, normalizer, schedule, robot, preset, samples_per_tar
         tids = np.flatnonzero(ev.target_family == fi)
         pos, orn = target_errors(robot, ev, tids, q[tids])
         rows = np.median(target_row_errors(robot, ev, tids, q[tids]), axis=0)
-        out[fam] = {"pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
-                    "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
-                    "samples": int(len(pos)),
-                    "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows)))}
+        out[fam] = {
+            "pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
+            "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
+            "samples": int(len(pos)),
+            "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows))),
+        }
     return out
 
 
@@ -79,13 +99,32 @@ def samples_report(tm, robot, preset, samples_per_target: int = 10, seed: int = 
     the family leaves it free), ``samples``, ``rows`` (:func:`sample_errors`) and the paper's jointly-trained
     values ``paper_pos_mm``, ``paper_orn_deg`` (Table tab:size-sweep-compare)."""
 
-    res = sample_errors(tm.denoiser, tm.normalizer, tm.schedule, robot, preset, samples_per_target=samples_per_target,
-                        progress=progress, seed=seed)
+    res = sample_errors(
+        tm.denoiser,
+        tm.normalizer,
+        tm.schedule,
+        robot,
+        preset,
+        samples_per_target=samples_per_target,
+        progress=progress,
+        seed=seed,
+    )
     ref = paper_values("size_sweep_compare", robot.name)
-    report = {"robot": robot.name, "preset": preset.name, "checkpoint_step": tm.step,
-              "samples_per_target": samples_per_target, "families": {}}
+    report = {
+        "robot": robot.name,
+        "preset": preset.name,
+        "checkpoint_step": tm.step,
+        "samples_per_target": samples_per_target,
+        "families": {},
+    }
     for fam in FAMILY_NAMES:
         r, p = res[fam], ref[fam]["joint"]
-        report["families"][fam] = {"pos_mm": r["pos_mm"], "orn_deg": r["orn_deg"], "samples": r["samples"],
-                                   "paper_pos_mm": p["pos_mm"], "paper_orn_deg": p["orn_deg"], "rows": r["rows"]}
+        report["families"][fam] = {
+            "pos_mm": r["pos_mm"],
+            "orn_deg": r["orn_deg"],
+            "samples": r["samples"],
+            "paper_pos_mm": p["pos_mm"],
+            "paper_orn_deg": p["orn_deg"],
+            "rows": r["rows"],
+        }
     return report

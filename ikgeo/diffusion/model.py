@@ -42,6 +42,7 @@ def sinusoidal_embedding(t: torch.Tensor, dim: int, max_period: float = 10_000.0
 
 class FiLMBlock(nn.Module):
     """x + MLP(FiLM(LayerNorm(x); mod)), FiLM(h) = h · (1 + scale) + shift."""
+
     def __init__(self, width: int, expansion: int, emb: int):
         super().__init__()
         self.norm = nn.LayerNorm(width, elementwise_affine=False)
@@ -63,6 +64,7 @@ class FiLMBlock(nn.Module):
 
 class Denoiser(nn.Module):
     """ε̂_θ(x_t (B,d), t (B,) int, c (B,15)) → (B,d)."""
+
     def __init__(self, dim: int, cond_dim: int = 15, config: ModelConfig = ModelConfig()):
         super().__init__()
         w, e = config.width, config.emb
@@ -105,8 +107,9 @@ def shared_rows(t: torch.Tensor, c: torch.Tensor):
     except RuntimeError:  # a tensor inside a torch.func transform has no storage NumPy can read
         unique, index = torch.unique(keys, dim=0, return_inverse=True)
     else:
-        _, first, inverse = np.unique(k.view(np.dtype((np.void, k.strides[0]))).ravel(), return_index=True,
-                                      return_inverse=True)
+        _, first, inverse = np.unique(
+            k.view(np.dtype((np.void, k.strides[0]))).ravel(), return_index=True, return_inverse=True
+        )
         unique = keys[torch.from_numpy(first).to(keys.device)]
         index = torch.from_numpy(inverse.ravel()).to(keys.device)
     if 2 * len(unique) > len(keys):

@@ -98,8 +98,9 @@ def _shorter_schedule(preset, saved: dict, identity: dict, step: int) -> TrainCo
     preset reaches at ``step``, so continuing it keeps resume's guarantee. Returns that shorter
     config when its preset hash is the saved one and the rest of the identity agrees, else None.
     """
-    if {k: v for k, v in saved.items() if k != "preset_hash"} != {k: v for k, v in identity.items()
-                                                                  if k != "preset_hash"}:
+    if {k: v for k, v in saved.items() if k != "preset_hash"} != {
+        k: v for k, v in identity.items() if k != "preset_hash"
+    }:
         return None
     t = preset.train
     for end in sorted({s for s, _ in t.restarts if s >= step}):
@@ -109,10 +110,21 @@ def _shorter_schedule(preset, saved: dict, identity: dict, step: int) -> TrainCo
     return None
 
 
-def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", steps: int | None = None,
-          out_dir: Path | None = None, progress: bool = True, bf16: bool = False, dataset=None,
-          model_config: ModelConfig | None = None, train_config: TrainConfig | None = None,
-          identity_extra: dict | None = None) -> Path:
+def train(
+    robot,
+    preset="cpu",
+    *,
+    resume: bool = False,
+    device: str = "auto",
+    steps: int | None = None,
+    out_dir: Path | None = None,
+    progress: bool = True,
+    bf16: bool = False,
+    dataset=None,
+    model_config: ModelConfig | None = None,
+    train_config: TrainConfig | None = None,
+    identity_extra: dict | None = None,
+) -> Path:
     """Train the denoiser of ``robot`` at ``preset`` (with the network and schedule of its run,
     :meth:`ikgeo.presets.Preset.for_robot`); returns the run directory (default :func:`run_dir`).
 
@@ -136,8 +148,10 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
             raise ValueError(f"steps must be a positive integer, got {steps!r}")
         cfg = TrainConfig(**{**asdict(cfg), "steps": steps})
     if cfg.low_t is not None and cfg.low_t[1] > preset.diffusion.T:
-        raise ValueError(f"low_t's t_max must be at most the schedule's T = {preset.diffusion.T} (t is drawn from "
-                         f"U{{0..t_max-1}}), got low_t = {cfg.low_t!r}")
+        raise ValueError(
+            f"low_t's t_max must be at most the schedule's T = {preset.diffusion.T} (t is drawn from "
+            f"U{{0..t_max-1}}), got low_t = {cfg.low_t!r}"
+        )
     dev = resolve_device(device)
     run = Path(out_dir) if out_dir else run_dir(robot.name, base)
     run.mkdir(parents=True, exist_ok=True)
@@ -155,8 +169,13 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     sampler = StratifiedSampler(ds.family, cfg.batch, gen)
     step, wall, trained_as = 0, 0.0, {}
     state_path = run / "resume.pt"
-    identity = {"robot": robot.name, "preset": preset.name, "preset_hash": content_hash(preset),
-                "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed), **(identity_extra or {})}
+    identity = {
+        "robot": robot.name,
+        "preset": preset.name,
+        "preset_hash": content_hash(preset),
+        "data_key": data_mod.dataset_key(robot.name, preset, "train", preset.seed),
+        **(identity_extra or {}),
+    }
     if resume and state_path.exists():
         st = torch.load(state_path, map_location=dev, weights_only=False)
         saved = st["identity"]
@@ -166,16 +185,24 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
             # a run relabelled without retraining: its state carries the identity it was trained under, and its
             # meta.json the one it was relabelled to, which is checked like any saved identity
             saved = {k: meta.get(k) for k in identity}
-            print(f"resume: {state_path} was written under the identity {run / 'meta.json'} records this run was "
-                  f"trained as ({trained_as.get('note', '')}); checking it as {saved}", file=sys.stderr)
+            print(
+                f"resume: {state_path} was written under the identity {run / 'meta.json'} records this run was "
+                f"trained as ({trained_as.get('note', '')}); checking it as {saved}",
+                file=sys.stderr,
+            )
         if saved != identity:
             shorter = _shorter_schedule(preset, saved, identity, st["step"])
             if shorter is None:
-                raise ValueError(f"{state_path} was written by a different run ({saved}); "
-                                 f"expected {identity}. Remove it or train without --resume.")
-            print(f"resume: {state_path} was written by this preset with its schedule cut at step {shorter.steps:,}, "
-                  f"which sets every step before that exactly as the current {cfg.steps:,}-step schedule does; "
-                  f"continuing it from step {st['step']:,}", file=sys.stderr)
+                raise ValueError(
+                    f"{state_path} was written by a different run ({saved}); "
+                    f"expected {identity}. Remove it or train without --resume."
+                )
+            print(
+                f"resume: {state_path} was written by this preset with its schedule cut at step {shorter.steps:,}, "
+                f"which sets every step before that exactly as the current {cfg.steps:,}-step schedule does; "
+                f"continuing it from step {st['step']:,}",
+                file=sys.stderr,
+            )
         model.load_state_dict(st["model"])
         ema.load_state_dict(st["ema"])
         opt.load_state_dict(st["opt"])
@@ -183,9 +210,12 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
         sampler.calls = st["sampler_calls"]
         step, wall = st["step"], st["wall_seconds"]
     elif resume and (run / "ema.pt").exists():
-        warnings.warn(f"resume: {state_path} does not exist, so training starts at step 0 and will replace "
-                      f"{run / 'ema.pt'} when it finishes (models/README.md says how to restore a committed "
-                      "run's final state from the history)", stacklevel=2)
+        warnings.warn(
+            f"resume: {state_path} does not exist, so training starts at step 0 and will replace "
+            f"{run / 'ema.pt'} when it finishes (models/README.md says how to restore a committed "
+            "run's final state from the history)",
+            stacklevel=2,
+        )
     elif not resume:
         for f in ("loss.csv", "eval.csv"):
             if (run / f).exists():
@@ -193,25 +223,54 @@ def train(robot, preset="cpu", *, resume: bool = False, device: str = "auto", st
     _truncate_csv(run / "loss.csv", step)
     _truncate_csv(run / "eval.csv", step)
     T = schedule.T
-    autocast = torch.autocast("cuda", dtype=torch.bfloat16) if (bf16 and dev.type == "cuda") else contextlib.nullcontext()
+    autocast = (
+        torch.autocast("cuda", dtype=torch.bfloat16) if (bf16 and dev.type == "cuda") else contextlib.nullcontext()
+    )
 
     def save_state():
-        _atomic_torch_save({"identity": identity, "model": model.state_dict(), "ema": ema.state_dict(),
-                            "opt": opt.state_dict(), "generator": gen.get_state(), "sampler_calls": sampler.calls,
-                            "step": step, "wall_seconds": wall}, state_path)
+        _atomic_torch_save(
+            {
+                "identity": identity,
+                "model": model.state_dict(),
+                "ema": ema.state_dict(),
+                "opt": opt.state_dict(),
+                "generator": gen.get_state(),
+                "sampler_calls": sampler.calls,
+                "step": step,
+                "wall_seconds": wall,
+            },
+            state_path,
+        )
 
     def save_ema():
-        _atomic_torch_save({"identity": identity, "state_dict": {k: v.cpu() for k, v in ema.state_dict().items()},
-                            "normalizer": normalizer.state(), "model_config": asdict(mcfg),
-                            "diffusion": asdict(preset.diffusion), "dim": 2 * robot.n, "step": step}, run / "ema.pt")
-        meta = {**identity, "steps": step, "wall_seconds": round(wall, 1), "machine": _machine(),
-                "train_config": asdict(cfg), "model_config": asdict(mcfg),
-                "parameters": sum(p.numel() for p in model.parameters()), "ema_sha256": _sha256(run / "ema.pt"),
-                **({"trained_as": trained_as} if trained_as else {})}
+        _atomic_torch_save(
+            {
+                "identity": identity,
+                "state_dict": {k: v.cpu() for k, v in ema.state_dict().items()},
+                "normalizer": normalizer.state(),
+                "model_config": asdict(mcfg),
+                "diffusion": asdict(preset.diffusion),
+                "dim": 2 * robot.n,
+                "step": step,
+            },
+            run / "ema.pt",
+        )
+        meta = {
+            **identity,
+            "steps": step,
+            "wall_seconds": round(wall, 1),
+            "machine": _machine(),
+            "train_config": asdict(cfg),
+            "model_config": asdict(mcfg),
+            "parameters": sum(p.numel() for p in model.parameters()),
+            "ema_sha256": _sha256(run / "ema.pt"),
+            **({"trained_as": trained_as} if trained_as else {}),
+        }
         write_json(run / "meta.json", meta, indent=2)
 
-    bar = tqdm(total=cfg.steps, initial=step, desc=f"train {robot.name} {preset.name}", unit="step",
-               disable=not progress)
+    bar = tqdm(
+        total=cfg.steps, initial=step, desc=f"train {robot.name} {preset.name}", unit="step", disable=not progress
+    )
     loss_f = open(run / "loss.csv", "a", newline="")
     loss_w = csv.writer(loss_f)
     if step == 0:
@@ -284,12 +343,26 @@ def _write_csv(path: Path, rows: list) -> None:
 
 def _evaluate_into(path: Path, ema, normalizer, schedule, robot, preset, step: int, dev) -> None:
     """Append per-family median sample errors of the EMA model at ``step`` to ``path``."""
-    res = sample_errors(ema, normalizer, schedule, robot, preset, samples_per_target=preset.eval_samples_per_target,
-                        device=dev, progress=False)
+    res = sample_errors(
+        ema,
+        normalizer,
+        schedule,
+        robot,
+        preset,
+        samples_per_target=preset.eval_samples_per_target,
+        device=dev,
+        progress=False,
+    )
     new = not path.exists()
     with open(path, "a", newline="") as f:
         w = csv.writer(f)
         if new:
             w.writerow(["step"] + [f"{fam}:{k}" for fam in FAMILY_NAMES for k in ("pos_mm", "orn_deg")])
-        w.writerow([step] + [f"{res[fam][k]:.3f}" if res[fam][k] is not None else "" for fam in FAMILY_NAMES
-                             for k in ("pos_mm", "orn_deg")])
+        w.writerow(
+            [step]
+            + [
+                f"{res[fam][k]:.3f}" if res[fam][k] is not None else ""
+                for fam in FAMILY_NAMES
+                for k in ("pos_mm", "orn_deg")
+            ]
+        )

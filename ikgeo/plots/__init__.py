@@ -13,4 +13,26 @@ from ikgeo.plots.size_ablation import size_sweep
 from ikgeo.plots.summary import overview, paper_ratios
 from ikgeo.plots.training_history import training_history, width_probe
 
-__all__ = ['START_LABELS', 'dataset_overview', 'id_bars', 'id_seed_spread', 'id_sweep', 'id_vs_interp', 'interp_gap', 'interp_paths', 'interp_sweep', 'learning_curves', 'overview', 'paper_ratios', 'robot_colour', 'sample_starts', 'score_anatomy', 'score_spectra', 'se3_branch', 'shades', 'size_sweep', 'training_history', 'width_probe']
+__all__ = [
+    "START_LABELS",
+    "dataset_overview",
+    "id_bars",
+    "id_seed_spread",
+    "id_sweep",
+    "id_vs_interp",
+    "interp_gap",
+    "interp_paths",
+    "interp_sweep",
+    "learning_curves",
+    "overview",
+    "paper_ratios",
+    "robot_colour",
+    "sample_starts",
+    "score_anatomy",
+    "score_spectra",
+    "se3_branch",
+    "shades",
+    "size_sweep",
+    "training_history",
+    "width_probe",
+]

@@ -11,10 +11,18 @@ import numpy as np
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.robots import ROBOTS
 
-__all__ = ['robot_colour', 'shades']
+__all__ = ["robot_colour", "shades"]
 
-plt.rcParams.update({"figure.dpi": 110, "savefig.dpi": 110, "font.size": 9, "axes.spines.top": False,
-                     "axes.spines.right": False, "svg.hashsalt": "ikgeo"})
+plt.rcParams.update(
+    {
+        "figure.dpi": 110,
+        "savefig.dpi": 110,
+        "font.size": 9,
+        "axes.spines.top": False,
+        "axes.spines.right": False,
+        "svg.hashsalt": "ikgeo",
+    }
+)
 
 
 def robot_colour(robot: str) -> str:
@@ -34,7 +42,7 @@ def _log_axis(ax, which: str = "y") -> None:
     def label(v, _):
         lo, hi = sorted(axis.get_view_interval())
         decade = abs(math.log10(v) - round(math.log10(v))) < 1e-9
-        return f"{v:g}" if decade or (lo > 0 and hi / lo < 10 ** 2.5) else ""
+        return f"{v:g}" if decade or (lo > 0 and hi / lo < 10**2.5) else ""
 
     axis.set_major_locator(LogLocator(base=10))
     axis.set_minor_locator(LogLocator(base=10, subs=(2.0, 5.0)))
@@ -91,5 +99,11 @@ def _family_legend(axes, fams: dict) -> None:
             handles.setdefault(lab, h)
     order = [o for o in (f"{FAMILIES[f].label} (k={fams[f]['k']})" for f in FAMILY_NAMES if f in fams) if o in handles]
     if order:
-        axes[-1].legend([handles[o] for o in order], order, fontsize=6.5, frameon=False, loc="center left",
-                        bbox_to_anchor=(1.0, 0.5))
+        axes[-1].legend(
+            [handles[o] for o in order],
+            order,
+            fontsize=6.5,
+            frameon=False,
+            loc="center left",
+            bbox_to_anchor=(1.0, 0.5),
+        )

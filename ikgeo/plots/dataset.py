@@ -12,7 +12,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _log_axis, robot_colour, shades
 from ikgeo.robots import ROBOTS
 
-__all__ = ['dataset_overview']
+__all__ = ["dataset_overview"]
 
 
 def dataset_overview(result: dict, flange_r: np.ndarray, flange_z: np.ndarray):
@@ -31,21 +31,53 @@ def dataset_overview(result: dict, flange_r: np.ndarray, flange_z: np.ndarray):
         pt = [fams[f][split]["per_target"] for f in FAMILY_NAMES]
         med = np.array([p["median"] for p in pt])
         lo, hi = np.array([p["min"] for p in pt]), np.array([p["max"] for p in pt])
-        ax.errorbar(med, y + dy, xerr=[med - lo, hi - med], fmt="o", ms=3.5, color=col, lw=1.0, capsize=1.5,
-                    label={"train": "training split (capped)", "eval": "held-out split (complete sets)"}[split])
+        ax.errorbar(
+            med,
+            y + dy,
+            xerr=[med - lo, hi - med],
+            fmt="o",
+            ms=3.5,
+            color=col,
+            lw=1.0,
+            capsize=1.5,
+            label={"train": "training split (capped)", "eval": "held-out split (complete sets)"}[split],
+        )
     caps = [(yy, fams[f]["cap"]) for yy, f in zip(y, FAMILY_NAMES) if fams[f]["cap"] is not None]
-    ax.scatter([c for _, c in caps], [yy + 0.15 for yy, _ in caps], marker="|", s=110, color="black", lw=1.5,
-               label="cap per target", zorder=3)
+    ax.scatter(
+        [c for _, c in caps],
+        [yy + 0.15 for yy, _ in caps],
+        marker="|",
+        s=110,
+        color="black",
+        lw=1.5,
+        label="cap per target",
+        zorder=3,
+    )
     ax.set_yticks(y, [FAMILIES[f].label for f in FAMILY_NAMES], fontsize=7.5)
     _log_axis(ax, "x")
     ax.set_xlabel("configurations per target")
     ax.legend(fontsize=6.5, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2)
     ax.set_title(f"{ROBOTS[robot].label}: solutions kept per target", fontsize=9)
     w = result["workspace"]
-    ax2.hist2d(flange_r, flange_z, bins=60, cmap=matplotlib.colors.LinearSegmentedColormap.from_list(
-        "arm", ["white", dark]), norm=matplotlib.colors.LogNorm(), rasterized=True)
-    ax2.add_patch(matplotlib.patches.Rectangle((w["r_min"], w["z_min"]), w["r_max"] - w["r_min"],
-                                               w["z_max"] - w["z_min"], fill=False, ls="--", lw=1.0, color="0.3"))
+    ax2.hist2d(
+        flange_r,
+        flange_z,
+        bins=60,
+        cmap=matplotlib.colors.LinearSegmentedColormap.from_list("arm", ["white", dark]),
+        norm=matplotlib.colors.LogNorm(),
+        rasterized=True,
+    )
+    ax2.add_patch(
+        matplotlib.patches.Rectangle(
+            (w["r_min"], w["z_min"]),
+            w["r_max"] - w["r_min"],
+            w["z_max"] - w["z_min"],
+            fill=False,
+            ls="--",
+            lw=1.0,
+            color="0.3",
+        )
+    )
     ax2.set_xlabel("flange radius r [m]")
     ax2.set_ylabel("flange height z [m]")
     ax2.set_title("training configurations (dashed: shell)", fontsize=9)

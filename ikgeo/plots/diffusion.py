@@ -9,7 +9,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _metric_label, robot_colour, shades
 from ikgeo.robots import ROBOTS
 
-__all__ = ['learning_curves', 'START_LABELS', 'sample_starts']
+__all__ = ["learning_curves", "START_LABELS", "sample_starts"]
 
 
 def learning_curves(result: dict, paper: dict):
@@ -29,14 +29,37 @@ def learning_curves(result: dict, paper: dict):
                 continue
             drawn = True
             lab = f"{FAMILIES[fam].label} (k={fams[fam]['k']})"
-            ax.plot(steps, v, marker=markers[fam], ms=2.5, lw=1.1, color=cols[fam],
-                    ls="--" if fam == "se3" else "-", label=lab)
+            ax.plot(
+                steps,
+                v,
+                marker=markers[fam],
+                ms=2.5,
+                lw=1.1,
+                color=cols[fam],
+                ls="--" if fam == "se3" else "-",
+                label=lab,
+            )
             if paper[fam][metric] is not None:
-                ax.plot([steps[-1] * 1.04], [paper[fam][metric]], marker=markers[fam], ms=5, mfc="none",
-                        color=cols[fam], ls="none")
+                ax.plot(
+                    [steps[-1] * 1.04],
+                    [paper[fam][metric]],
+                    marker=markers[fam],
+                    ms=5,
+                    mfc="none",
+                    color=cols[fam],
+                    ls="none",
+                )
         if not drawn:
-            ax.text(0.5, 0.5, "no held-out evaluations were logged\n(the preset's eval_every is 0)",
-                    ha="center", va="center", transform=ax.transAxes, fontsize=8, color="0.4")
+            ax.text(
+                0.5,
+                0.5,
+                "no held-out evaluations were logged\n(the preset's eval_every is 0)",
+                ha="center",
+                va="center",
+                transform=ax.transAxes,
+                fontsize=8,
+                color="0.4",
+            )
             ax.set_yticks([])
         else:
             _log_axis(ax, "y")
@@ -50,9 +73,12 @@ def learning_curves(result: dict, paper: dict):
     return fig
 
 
-START_LABELS = {"heldout": "held-out targets, x_T ~ N(0, I)", "train": "training targets, x_T ~ N(0, I)",
-                "exact_start": "held-out targets, x_T from the exact marginal",
-                "renoised": "held-out targets, x_T renoised from the model's own samples"}
+START_LABELS = {
+    "heldout": "held-out targets, x_T ~ N(0, I)",
+    "train": "training targets, x_T ~ N(0, I)",
+    "exact_start": "held-out targets, x_T from the exact marginal",
+    "renoised": "held-out targets, x_T renoised from the model's own samples",
+}
 
 
 def sample_starts(result: dict, paper: dict):
@@ -72,11 +98,28 @@ def sample_starts(result: dict, paper: dict):
             e = [result["families"][f][kind][metric] for f in fams]
             med = np.array([d["median"] for d in e])
             err = np.array([[d["median"] - d["ci_low"], d["ci_high"] - d["median"]] for d in e]).T
-            ax.errorbar(med, y + 0.33 - step * j, xerr=err, fmt=marks[kind], ms=3.5, color=cols[kind], lw=0.9,
-                        capsize=1.5, label=START_LABELS[kind])
+            ax.errorbar(
+                med,
+                y + 0.33 - step * j,
+                xerr=err,
+                fmt=marks[kind],
+                ms=3.5,
+                color=cols[kind],
+                lw=0.9,
+                capsize=1.5,
+                label=START_LABELS[kind],
+            )
         ref = [paper[f][metric] for f in fams]
-        ax.scatter([r for r in ref if r is not None], [yy for yy, r in zip(y, ref) if r is not None], marker="|",
-                   s=120, color="black", lw=1.6, label="paper (jointly trained)", zorder=3)
+        ax.scatter(
+            [r for r in ref if r is not None],
+            [yy for yy, r in zip(y, ref) if r is not None],
+            marker="|",
+            s=120,
+            color="black",
+            lw=1.6,
+            label="paper (jointly trained)",
+            zorder=3,
+        )
         ax.set_yticks(y, [FAMILIES[f].label for f in fams], fontsize=7.5)
         _log_axis(ax, "x")
         ax.set_xlabel(_metric_label(metric))

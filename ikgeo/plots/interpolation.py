@@ -12,7 +12,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _equal_scale, _log_axis, _panel_axes, robot_colour, shades
 from ikgeo.robots import ROBOTS
 
-__all__ = ['interp_sweep', 'interp_gap', 'interp_paths', 'se3_branch', 'id_vs_interp']
+__all__ = ["interp_sweep", "interp_gap", "interp_paths", "se3_branch", "id_vs_interp"]
 
 
 def interp_sweep(result: dict):
@@ -74,8 +74,9 @@ def interp_paths(result: dict):
         _equal_scale(ax, P)
         ax.set_title(FAMILIES[fam].label, fontsize=8)
         ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
-    fig.suptitle(f"{ROBOTS[robot].label}: end-effector positions along decoded paths (opaque α = 0 → faint α = 1)",
-                 fontsize=9)
+    fig.suptitle(
+        f"{ROBOTS[robot].label}: end-effector positions along decoded paths (opaque α = 0 → faint α = 1)", fontsize=9
+    )
     return fig
 
 

@@ -13,7 +13,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _log_axis, _panel_axes, robot_colour, shades
 from ikgeo.robots import ROBOTS
 
-__all__ = ['id_bars', 'id_seed_spread', 'score_spectra', 'score_anatomy', 'id_sweep']
+__all__ = ["id_bars", "id_seed_spread", "score_spectra", "score_anatomy", "id_sweep"]
 
 
 def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10", "pca90")):
@@ -30,15 +30,32 @@ def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10
         med = np.array([np.nan if result["families"][f][est] is None else result["families"][f][est] for f in fams])
         ci = np.array([result["families"][f]["ci"][est] for f in fams], dtype=float)
         err = np.abs(np.stack([med - ci[:, 0], ci[:, 1] - med]))
-        ax.bar(x - 0.4 + width * (j + 1.5), med, width, yerr=np.nan_to_num(err), color=cols[j], capsize=1.5,
-               label=ESTIMATOR_LABELS[est], error_kw={"elinewidth": 0.8})
+        ax.bar(
+            x - 0.4 + width * (j + 1.5),
+            med,
+            width,
+            yerr=np.nan_to_num(err),
+            color=cols[j],
+            capsize=1.5,
+            label=ESTIMATOR_LABELS[est],
+            error_kw={"elinewidth": 0.8},
+        )
     ax.set_xticks(x, [FAMILIES[f].label for f in fams], rotation=15)
     ax.set_ylabel("intrinsic dimension")
-    ax.set_title(f"{ROBOTS[robot].label}: estimated vs analytic intrinsic dimension (t = {result['params']['t']}, "
-                 f"K = {result['params']['K']})")
+    ax.set_title(
+        f"{ROBOTS[robot].label}: estimated vs analytic intrinsic dimension (t = {result['params']['t']}, "
+        f"K = {result['params']['K']})"
+    )
     ax.legend(ncol=len(estimators) + 1, fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.42))
-    top = max([a for a in analytic] + [result["families"][f]["ci"][e][1] for f in fams for e in estimators
-                                        if result["families"][f]["ci"][e][1] == result["families"][f]["ci"][e][1]])
+    top = max(
+        [a for a in analytic]
+        + [
+            result["families"][f]["ci"][e][1]
+            for f in fams
+            for e in estimators
+            if result["families"][f]["ci"][e][1] == result["families"][f]["ci"][e][1]
+        ]
+    )
     ax.set_ylim(0, top + 1)
     fig.tight_layout()
     return fig
@@ -58,18 +75,34 @@ def id_seed_spread(result: dict, estimator: str = "score_svd_dagger"):
     col = robot_colour(robot)
     for x, f in enumerate(fams):
         e = result["families"][f]
-        ax.plot([x - 0.3, x + 0.3], [e["analytic_id"]] * 2, color="0.6", lw=3, solid_capstyle="butt",
-                label="analytic n − k" if x == 0 else None)
+        ax.plot(
+            [x - 0.3, x + 0.3],
+            [e["analytic_id"]] * 2,
+            color="0.6",
+            lw=3,
+            solid_capstyle="butt",
+            label="analytic n − k" if x == 0 else None,
+        )
         values, counts = np.unique(np.asarray(e["seed_spread"][estimator], dtype=float), return_counts=True)
-        ax.scatter([x] * len(values), values, s=240 * counts / max(draws, 1), color=col, alpha=0.6, lw=0,
-                   label=f"redraws ({draws})" if x == 0 else None)
+        ax.scatter(
+            [x] * len(values),
+            values,
+            s=240 * counts / max(draws, 1),
+            color=col,
+            alpha=0.6,
+            lw=0,
+            label=f"redraws ({draws})" if x == 0 else None,
+        )
         for v, c in zip(values, counts):
             ax.annotate(str(c), (x, v), xytext=(7, -3), textcoords="offset points", fontsize=6)
         ax.scatter([x], [e[estimator]], marker="x", color="k", s=18, lw=1, label="the study's draw" if x == 0 else None)
     ax.set_xticks(np.arange(len(fams)), [FAMILIES[f].label for f in fams], rotation=15)
     ax.set_ylabel(f"{ESTIMATOR_LABELS[estimator]} (median over targets)")
-    ax.set_title(f"{ROBOTS[robot].label}: {ESTIMATOR_LABELS[estimator]} over {draws} redraws of samples and "
-                 f"perturbations (t = {result['params']['t']}, K = {result['params']['K']})", fontsize=9)
+    ax.set_title(
+        f"{ROBOTS[robot].label}: {ESTIMATOR_LABELS[estimator]} over {draws} redraws of samples and "
+        f"perturbations (t = {result['params']['t']}, K = {result['params']['K']})",
+        fontsize=9,
+    )
     ax.yaxis.set_major_locator(matplotlib.ticker.MaxNLocator(integer=True))
     ax.legend(ncol=3, fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.42))
     fig.tight_layout()
@@ -80,8 +113,10 @@ def score_spectra(result: dict):
     """Figure fig:id-score-spectra: mean ± sd singular spectrum per family with the three gap markers."""
     robot = result["params"]["robot"]
     col = robot_colour(robot)
-    fig, axes = _panel_axes(f"{ROBOTS[robot].label}: singular values of the score matrix (t = {result['params']['t']}, "
-                            f"K = {result['params']['K']})")
+    fig, axes = _panel_axes(
+        f"{ROBOTS[robot].label}: singular values of the score matrix (t = {result['params']['t']}, "
+        f"K = {result['params']['K']})"
+    )
     for ax, fam in zip(axes, FAMILY_NAMES):
         e = result["families"][fam]
         m, s = np.array(e["spectrum_mean"]), np.array(e["spectrum_sd"])
@@ -108,9 +143,11 @@ def score_anatomy(result: dict):
     robot = result["params"]["robot"]
     col = robot_colour(robot)
     fig, ax = plt.subplots(figsize=(8.0, 3.1))
-    kinds = (("off_torus", -0.22, "off-torus (n)", {"color": "0.55", "marker": "o"}),
-             ("constraint_rows", 0.0, "constraint rows (k)", {"color": col, "marker": "s"}),
-             ("tangent", 0.22, "tangent (n − k)", {"markerfacecolor": "white", "markeredgecolor": col, "marker": "D"}))
+    kinds = (
+        ("off_torus", -0.22, "off-torus (n)", {"color": "0.55", "marker": "o"}),
+        ("constraint_rows", 0.0, "constraint rows (k)", {"color": col, "marker": "s"}),
+        ("tangent", 0.22, "tangent (n − k)", {"markerfacecolor": "white", "markeredgecolor": col, "marker": "D"}),
+    )
     for key, dx, label, style in kinds:
         ax.plot([], [], ls="none", ms=4, label=label, **style)  # legend entry
         for i, fam in enumerate(FAMILY_NAMES):
@@ -122,13 +159,18 @@ def score_anatomy(result: dict):
     for fam in FAMILY_NAMES:
         e = result["families"][fam]
         c = e["score_anatomy"]["contrast"]
-        labels.append(f"{FAMILIES[fam].label}\ncontrast {'–' if c is None else f'{c:.1f}'}\n"
-                      f"exact {100 * e['exact_fraction']:.0f} %")
+        labels.append(
+            f"{FAMILIES[fam].label}\ncontrast {'–' if c is None else f'{c:.1f}'}\n"
+            f"exact {100 * e['exact_fraction']:.0f} %"
+        )
     ax.set_xticks(range(len(FAMILY_NAMES)), labels, fontsize=7)
     _log_axis(ax, "y")
     ax.set_ylabel("RMS of uᵀs over K")
-    ax.set_title(f"{ROBOTS[robot].label}: where the learned score points (t = {result['params']['t']}, "
-                 f"K = {result['params']['K']})", fontsize=9)
+    ax.set_title(
+        f"{ROBOTS[robot].label}: where the learned score points (t = {result['params']['t']}, "
+        f"K = {result['params']['K']})",
+        fontsize=9,
+    )
     ax.legend(fontsize=7, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.32), frameon=False)
     fig.tight_layout()
     return fig

@@ -12,7 +12,7 @@ from ikgeo.constraints import FAMILIES
 from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _metric_label
 from ikgeo.robots import ROBOTS
 
-__all__ = ['size_sweep']
+__all__ = ["size_sweep"]
 
 
 def size_sweep(result: dict):
@@ -26,8 +26,16 @@ def size_sweep(result: dict):
             v = np.array([np.nan if x is None else x for x in e[metric]], dtype=float)
             if np.isnan(v).all():
                 continue
-            ax.plot(e["sizes"], v, marker=markers[fam], ms=3.5, lw=1.2, color=cols[fam],
-                    ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={e['k']})")
+            ax.plot(
+                e["sizes"],
+                v,
+                marker=markers[fam],
+                ms=3.5,
+                lw=1.2,
+                color=cols[fam],
+                ls="--" if fam == "se3" else "-",
+                label=f"{FAMILIES[fam].label} (k={e['k']})",
+            )
         sizes = result["params"]["sizes"]
         ax.set_xscale("log")
         ax.set_xticks(sizes, [f"{n:,}" for n in sizes])

@@ -13,7 +13,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _equal_scale, _log_axis, robot_colour
 from ikgeo.robots import ROBOTS
 
-__all__ = ['paper_ratios', 'overview']
+__all__ = ["paper_ratios", "overview"]
 
 
 def paper_ratios(rows: list[dict], factor: float = 2.0):
@@ -25,10 +25,15 @@ def paper_ratios(rows: list[dict], factor: float = 2.0):
     sections = [s for s in ("samples", "interpolation") if any(r["section"] == s for r in rows)]
     titles = {"samples": "DDIM samples (vs jointly-trained model)", "interpolation": "linear interpolation paths"}
     robots = list(dict.fromkeys(r["robot"] for r in rows))
-    keys = [(f, m) for f in FAMILY_NAMES for m in ("pos_mm", "orn_deg") if any(r["family"] == f and r["metric"] == m
-                                                                              for r in rows)]
-    fig, axes = plt.subplots(1, max(1, len(sections)), figsize=(8.0, 0.24 * len(keys) + 1.3), sharey=True,
-                             squeeze=False)
+    keys = [
+        (f, m)
+        for f in FAMILY_NAMES
+        for m in ("pos_mm", "orn_deg")
+        if any(r["family"] == f and r["metric"] == m for r in rows)
+    ]
+    fig, axes = plt.subplots(
+        1, max(1, len(sections)), figsize=(8.0, 0.24 * len(keys) + 1.3), sharey=True, squeeze=False
+    )
     y = {k: i for i, k in enumerate(keys[::-1])}
     marks = dict(zip(robots, "oDs^v"))
     for ax, section in zip(axes[0], sections):
@@ -37,15 +42,25 @@ def paper_ratios(rows: list[dict], factor: float = 2.0):
         ax.axvline(factor, color="0.4", lw=0.9, ls="--")
         for j, robot in enumerate(robots):
             pts = [r for r in rows if r["section"] == section and r["robot"] == robot]
-            ax.scatter([r["ratio"] for r in pts], [y[(r["family"], r["metric"])] + 0.15 - 0.3 * j for r in pts],
-                       marker=marks[robot], s=18, color=robot_colour(robot), label=ROBOTS[robot].label, zorder=3)
+            ax.scatter(
+                [r["ratio"] for r in pts],
+                [y[(r["family"], r["metric"])] + 0.15 - 0.3 * j for r in pts],
+                marker=marks[robot],
+                s=18,
+                color=robot_colour(robot),
+                label=ROBOTS[robot].label,
+                zorder=3,
+            )
         vals = [r["ratio"] for r in rows]
         ax.set_xlim(min(0.5, min(vals) / 1.3), max(factor * 1.5, max(vals) * 1.3))
         _log_axis(ax, "x")
         ax.set_xlabel("this run ÷ paper (median error)")
         ax.set_title(titles[section], fontsize=9)
-    axes[0][0].set_yticks(list(y.values()), [f"{FAMILIES[f].label}, {'position' if m == 'pos_mm' else 'orientation'}"
-                                             for f, m in y], fontsize=7)
+    axes[0][0].set_yticks(
+        list(y.values()),
+        [f"{FAMILIES[f].label}, {'position' if m == 'pos_mm' else 'orientation'}" for f, m in y],
+        fontsize=7,
+    )
     axes[0][0].legend(fontsize=7, frameon=False, loc="upper right")
     fig.tight_layout()
     return fig
@@ -76,8 +91,17 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
         d = np.array([fams[f]["score_svd_dagger"] for f in FAMILY_NAMES], dtype=float)
         ci = np.array([fams[f]["ci"]["score_svd_dagger"] for f in FAMILY_NAMES], dtype=float)
         mle = np.array([np.nan if fams[f]["mle_nn10"] is None else fams[f]["mle_nn10"] for f in FAMILY_NAMES])
-        ax.errorbar(a, d, yerr=np.nan_to_num(np.abs(np.stack([d - ci[:, 0], ci[:, 1] - d]))), fmt="o", ms=4,
-                    color=col, capsize=1.5, elinewidth=0.8, label=f"{ROBOTS[robot].label}: Score-SVD†")
+        ax.errorbar(
+            a,
+            d,
+            yerr=np.nan_to_num(np.abs(np.stack([d - ci[:, 0], ci[:, 1] - d]))),
+            fmt="o",
+            ms=4,
+            color=col,
+            capsize=1.5,
+            elinewidth=0.8,
+            label=f"{ROBOTS[robot].label}: Score-SVD†",
+        )
         ax.plot(a, mle, "o", ms=4, mfc="none", color=col, alpha=0.7, label=f"{ROBOTS[robot].label}: MLE (NN=10)")
         top = max(top, np.nanmax([*d, *mle, *a]))
     ax.plot([0, top + 0.5], [0, top + 0.5], color="0.6", lw=0.8, ls="--", zorder=0)
@@ -91,8 +115,15 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
         e = res["families"][family]
         m = np.array(e["spectrum_mean"])
         i = np.arange(1, len(m) + 1)
-        ax.plot(i, m / m[0], color=robot_colour(robot), lw=1.2, marker="o", ms=2.5,
-                label=f"{ROBOTS[robot].label} (n − k = {e['analytic_id']})")
+        ax.plot(
+            i,
+            m / m[0],
+            color=robot_colour(robot),
+            lw=1.2,
+            marker="o",
+            ms=2.5,
+            label=f"{ROBOTS[robot].label} (n − k = {e['analytic_id']})",
+        )
         if e["score_svd_dagger"] is not None:
             ax.axvline(len(m) - e["score_svd_dagger"] + 0.5, color=robot_colour(robot), lw=0.9, ls=":")
     _log_axis(ax, "y")
@@ -112,7 +143,10 @@ def overview(id_results: list, interp_result: dict, family: str = "line"):
     _equal_scale(ax, P)
     ax.set_xlabel("x", labelpad=-12), ax.set_ylabel("y", labelpad=-12), ax.set_zlabel("z", labelpad=-12)
     ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
-    ax.set_title(f"(c) {ROBOTS[robot].label}, {FAMILIES[family].label}: decoded latent lines\n"
-                 f"(median error {np.median(e['example']['pos_mm']):.1f} mm)", fontsize=9)
+    ax.set_title(
+        f"(c) {ROBOTS[robot].label}, {FAMILIES[family].label}: decoded latent lines\n"
+        f"(median error {np.median(e['example']['pos_mm']):.1f} mm)",
+        fontsize=9,
+    )
     fig.tight_layout()
     return fig

@@ -9,7 +9,7 @@ from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _ratio_band
 from ikgeo.robots import ROBOTS
 
-__all__ = ['training_history', 'width_probe']
+__all__ = ["training_history", "width_probe"]
 
 
 def training_history(result: dict, factor: float = 2.0):
@@ -33,9 +33,17 @@ def training_history(result: dict, factor: float = 2.0):
             top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
             miss = missing.get((section, fam, metric))
             colour = cols[fam]
-            ax.plot(steps / 1e3, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7,
-                    color=colour, alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.",
-                    label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+            ax.plot(
+                steps / 1e3,
+                r,
+                marker=markers[fam],
+                ms=3 if miss else 2,
+                lw=1.3 if miss else 0.7,
+                color=colour,
+                alpha=1.0 if miss else 0.45,
+                ls="-" if metric == "pos_mm" else "-.",
+                label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})",
+            )
             if miss and miss["steps_to_goal"]:
                 end = min(miss["steps_to_goal"], x_hi)
                 xs = np.geomspace(steps[-1], end, 20)
@@ -52,8 +60,16 @@ def training_history(result: dict, factor: float = 2.0):
     for fam in FAMILY_NAMES:
         e = result["intrinsic_dim"][fam]
         share = np.array(e["exact_targets"], dtype=float) / e["targets"]
-        ax.plot(steps / 1e3, share, marker=markers[fam], ms=3, lw=1.1, color=cols[fam],
-                ls="--" if fam == "se3" else "-", label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
+        ax.plot(
+            steps / 1e3,
+            share,
+            marker=markers[fam],
+            ms=3,
+            lw=1.1,
+            color=cols[fam],
+            ls="--" if fam == "se3" else "-",
+            label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})",
+        )
     ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
     ax.set_ylim(-0.03, 1.03)
     _log_axis(ax, "x")
@@ -62,8 +78,7 @@ def training_history(result: dict, factor: float = 2.0):
     ax.set_ylabel("targets with Score-SVD† = n − k")
     ax.set_title(f"intrinsic dimension (t = {result['params']['t']})", fontsize=9)
     _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
-    fig.suptitle(f"{ROBOTS[robot].label}: the committed checkpoints of the run, measured as the final one",
-                 fontsize=9)
+    fig.suptitle(f"{ROBOTS[robot].label}: the committed checkpoints of the run, measured as the final one", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -72,8 +87,16 @@ def _probe_steps(ax, xs, steps):
     """Dotted verticals at the probe's checkpoints, each labelled with its step just above ``ax``."""
     for x, s in zip(xs, steps):
         ax.axvline(x, color="0.55", lw=0.7, ls=":")
-        ax.text(x, 1.01, f"probe {s // 1000}k", transform=ax.get_xaxis_transform(), fontsize=6, ha="center",
-                va="bottom", color="0.35")
+        ax.text(
+            x,
+            1.01,
+            f"probe {s // 1000}k",
+            transform=ax.get_xaxis_transform(),
+            fontsize=6,
+            ha="center",
+            va="bottom",
+            color="0.35",
+        )
 
 
 def width_probe(probe: dict, factor: float = 2.0):
@@ -99,10 +122,28 @@ def width_probe(probe: dict, factor: float = 2.0):
             top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
             miss = r[-1] > factor
             colour = cols[fam]
-            ax.plot(base_x, r, marker=markers[fam], ms=3 if miss else 2, lw=1.3 if miss else 0.7, color=colour,
-                    alpha=1.0 if miss else 0.45, ls="-" if metric == "pos_mm" else "-.")
-            ax.plot(probe_x, q, marker=markers[fam], ms=7 if miss else 5, mfc="none", mew=1.4 if miss else 0.8,
-                    color=colour, alpha=1.0 if miss else 0.5, ls=":", lw=0.8 if miss else 0.5)
+            ax.plot(
+                base_x,
+                r,
+                marker=markers[fam],
+                ms=3 if miss else 2,
+                lw=1.3 if miss else 0.7,
+                color=colour,
+                alpha=1.0 if miss else 0.45,
+                ls="-" if metric == "pos_mm" else "-.",
+            )
+            ax.plot(
+                probe_x,
+                q,
+                marker=markers[fam],
+                ms=7 if miss else 5,
+                mfc="none",
+                mew=1.4 if miss else 0.8,
+                color=colour,
+                alpha=1.0 if miss else 0.5,
+                ls=":",
+                lw=0.8 if miss else 0.5,
+            )
         _probe_steps(ax, probe_x, p["probe_steps"])
         _log_axis(ax, "y")
         ax.set_ylim(low, top)
@@ -116,10 +157,27 @@ def width_probe(probe: dict, factor: float = 2.0):
         e = probe["intrinsic_dim"][fam]
         colour = cols[fam]
         share = np.array(e["exact_targets"]["base"], dtype=float) / e["targets"]
-        ax.plot(base_x, share, marker=markers[fam], ms=3, lw=1.1, color=colour, ls="--" if fam == "se3" else "-",
-                label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})")
-        ax.plot(probe_x, np.array(e["exact_targets"]["probe"], dtype=float) / e["targets"], marker=markers[fam],
-                ms=7, mfc="none", mew=1.2, color=colour, ls=":", lw=0.6)
+        ax.plot(
+            base_x,
+            share,
+            marker=markers[fam],
+            ms=3,
+            lw=1.1,
+            color=colour,
+            ls="--" if fam == "se3" else "-",
+            label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})",
+        )
+        ax.plot(
+            probe_x,
+            np.array(e["exact_targets"]["probe"], dtype=float) / e["targets"],
+            marker=markers[fam],
+            ms=7,
+            mfc="none",
+            mew=1.2,
+            color=colour,
+            ls=":",
+            lw=0.6,
+        )
     ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
     _probe_steps(ax, probe_x, p["probe_steps"])
     ax.set_ylim(-0.03, 1.03)
@@ -127,8 +185,12 @@ def width_probe(probe: dict, factor: float = 2.0):
     ax.set_ylabel("targets with Score-SVD† = n − k")
     ax.set_title("intrinsic dimension", fontsize=9, pad=10)
     _family_legend(axes, {f: {"k": FAMILIES[f].k} for f in FAMILY_NAMES})
-    fig.suptitle(f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide network at "
-                 f"step{'s' if len(p['probe_steps']) > 1 else ''} " + ", ".join(f"{s:,}" for s in p["probe_steps"])
-                 + " (open markers)", fontsize=9)
+    fig.suptitle(
+        f"{ROBOTS[robot].label}: the {narrow}-wide run's checkpoints (lines) and the {wide}-wide network at "
+        f"step{'s' if len(p['probe_steps']) > 1 else ''} "
+        + ", ".join(f"{s:,}" for s in p["probe_steps"])
+        + " (open markers)",
+        fontsize=9,
+    )
     fig.tight_layout()
     return fig

@@ -13,5 +13,13 @@ from ikgeo.report._format import (
     word_list,
 )
 
-__all__ = ["markdown_table", "median_versus", "provenance", "results_provenance", "verdict_mark", "verdict_table", "versus",
-           "word_list"]
+__all__ = [
+    "markdown_table",
+    "median_versus",
+    "provenance",
+    "results_provenance",
+    "verdict_mark",
+    "verdict_table",
+    "versus",
+    "word_list",
+]

@@ -9,16 +9,14 @@ import subprocess
 from ikgeo.paths import REPO, results_dir, run_dir
 from ikgeo.presets import get_preset
 
-__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_mark", "verdict_table",
-           "word_list"]
-
-
+__all__ = ["provenance", "results_provenance", "markdown_table", "versus", "verdict_mark", "verdict_table", "word_list"]
 
 
 def _git_commit() -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True,
-                              check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True, check=True
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
 
@@ -29,7 +27,6 @@ def _results_stamps(preset: str, files) -> str:
     (``files``: paths relative to it, e.g. ``panda/interpolation.json``); '' for none. The book's tests compare
     these hashes with the committed files, so a page executed against other results than those is caught."""
     import hashlib
-
 
     stamps = []
     for name in files:
@@ -47,16 +44,21 @@ def provenance(robot: str, preset: str, results=()) -> str:
     meta_path = folder / "meta.json"
     meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
     sha = meta.get("ema_sha256", "none")[:12]
-    return (f"*Produced from preset `{preset}`, checkpoint `{folder.name}` (sha256 `{sha}…`, step "
-            f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}."
-            + _results_stamps(preset, [f"{robot}/{s}.json" for s in results]) + "*")
+    return (
+        f"*Produced from preset `{preset}`, checkpoint `{folder.name}` (sha256 `{sha}…`, step "
+        f"{meta.get('steps', '?')}), git commit `{_git_commit()}`, on {_dt.date.today().isoformat()}."
+        + _results_stamps(preset, [f"{robot}/{s}.json" for s in results])
+        + "*"
+    )
 
 
 def results_provenance(preset: str, results=()) -> str:
     """One Markdown line for a page built from results files rather than one checkpoint: preset, commit, date,
     and the sha256 of each file in ``results`` (paths under ``results/<preset>/``, e.g. ``summary.json``)."""
-    return (f"*Produced from the `{preset}` results files, git commit `{_git_commit()}`, on "
-            f"{_dt.date.today().isoformat()}." + _results_stamps(preset, results) + "*")
+    return (
+        f"*Produced from the `{preset}` results files, git commit `{_git_commit()}`, on "
+        f"{_dt.date.today().isoformat()}." + _results_stamps(preset, results) + "*"
+    )
 
 
 def markdown_table(header: list[str], rows: list[list]) -> str:
@@ -85,7 +87,7 @@ def versus(paper, run, digits: int = 1, ratio: bool = False, bold: bool = False,
 
 
 def word_list(items) -> str:
-    """"a", "a and b", "a, b and c"."""
+    """ "a", "a and b", "a, b and c"."""
     items = [str(i) for i in items]
     return " and ".join(items) if len(items) < 3 else ", ".join(items[:-1]) + " and " + items[-1]
 
@@ -95,16 +97,23 @@ def verdict_mark(v: dict, holds: str = "holds", misses: str = "**misses**") -> s
     "not run"."""
     if v["holds"] is None:
         return "not run"
-    count = ", ".join(x for x in (f"{v['passed']} of {v['total']}" if v["total"] is not None else "", v["measured"])
-                      if x)
+    count = ", ".join(
+        x for x in (f"{v['passed']} of {v['total']}" if v["total"] is not None else "", v["measured"]) if x
+    )
     return (holds if v["holds"] else misses) + (f" ({count})" if count else "")
 
 
 def verdict_table(verdicts: list[dict]) -> str:
     """A Markdown table of one arm's verdicts (:mod:`ikgeo.analysis.scorecard`): claim, :func:`verdict_mark`, and
     the conditions that miss, named."""
-    rows = [[v["claim"], verdict_mark(v),
-             "; ".join(v["misses"]) + (f" Caveat: {v['caveat']}." if v["caveat"] else "") or "–"] for v in verdicts]
+    rows = [
+        [
+            v["claim"],
+            verdict_mark(v),
+            "; ".join(v["misses"]) + (f" Caveat: {v['caveat']}." if v["caveat"] else "") or "–",
+        ]
+        for v in verdicts
+    ]
     return markdown_table(["claim (the test applied)", "here", "conditions that miss"], rows)
 
 
@@ -113,5 +122,10 @@ def median_versus(run: dict | None, paper, digits: int = 1) -> str:
     quantity is free) against the paper's value: *paper / median [low, high] (×ratio)*, "–" when ``run`` is None."""
     if run is None:
         return "–"
-    return versus(paper, run["median"], digits=digits, ratio=True,
-                  extra=f"[{run['ci_low']:.{digits}f}, {run['ci_high']:.{digits}f}]")
+    return versus(
+        paper,
+        run["median"],
+        digits=digits,
+        ratio=True,
+        extra=f"[{run['ci_low']:.{digits}f}, {run['ci_high']:.{digits}f}]",
+    )

@@ -15,8 +15,17 @@ from ikgeo.reference import paper_values
 from ikgeo.report._format import markdown_table, median_versus
 from ikgeo.robots import ROBOTS, load_robot
 
-__all__ = ["causes_paragraph", "learning_curve_paragraphs", "paper_agreement_paragraph", "paper_errors",
-           "roll_paragraphs", "row_error_table", "run_meta", "sample_error_table", "setup_paragraph"]
+__all__ = [
+    "causes_paragraph",
+    "learning_curve_paragraphs",
+    "paper_agreement_paragraph",
+    "paper_errors",
+    "roll_paragraphs",
+    "row_error_table",
+    "run_meta",
+    "sample_error_table",
+    "setup_paragraph",
+]
 
 _METRICS = ("pos_mm", "orn_deg")
 
@@ -39,14 +48,20 @@ def _schedule(result: dict, preset: str, robot: str) -> str:
     cycles = result["cycles"]
     cfg = get_preset(preset)
     t = cfg.for_robot(robot).train
-    schedule = (f"{len(cycles)} cosine cycle{'s' if len(cycles) > 1 else ''} starting at steps "
-                + ", ".join(f"{s:,} (lr {lr:g})" for s, lr in cycles) if cycles else f"a {t.lr_schedule} lr of {t.lr:g}")
+    schedule = (
+        f"{len(cycles)} cosine cycle{'s' if len(cycles) > 1 else ''} starting at steps "
+        + ", ".join(f"{s:,} (lr {lr:g})" for s, lr in cycles)
+        if cycles
+        else f"a {t.lr_schedule} lr of {t.lr:g}"
+    )
     if t.low_t is not None:  # an optional low-noise emphasis (TrainConfig.low_t)
         start, t_max, share = t.low_t
-        schedule += (f"; from step {start:,} on, each sample's noise level was drawn from U{{0…{t_max - 1}}} with "
-                     f"probability {share:g} and from U{{0…{cfg.diffusion.T - 1}}} otherwise, "
-                     f"where the ε objective of Ho et al. that the paper trains with draws it uniformly throughout "
-                     f"(models/README.md says why)")
+        schedule += (
+            f"; from step {start:,} on, each sample's noise level was drawn from U{{0…{t_max - 1}}} with "
+            f"probability {share:g} and from U{{0…{cfg.diffusion.T - 1}}} otherwise, "
+            f"where the ε objective of Ho et al. that the paper trains with draws it uniformly throughout "
+            f"(models/README.md says why)"
+        )
     return schedule
 
 
@@ -57,12 +72,13 @@ def setup_paragraph(result: dict, model, meta: dict) -> str:
     robot, preset = result["params"]["robot"], result["params"]["preset"]
     m, t = model.denoiser.config, get_preset(preset).for_robot(robot).train
     n_par = sum(p.numel() for p in model.denoiser.parameters())
-    wall = (f" Training took {meta['wall_seconds'] / 3600:.1f} h on {meta['machine']}." if "wall_seconds" in meta
-            else "")
-    return (f"Denoiser: width {m.width}, {m.depth} residual blocks, {m.expansion}× inner width, embeddings {m.emb} "
-            f"wide ({n_par / 1e6:.2f}M parameters; the paper's has 25.6M). Trained for {model.step:,} steps at batch "
-            f"{t.batch} with {_schedule(result, preset, robot)}.{wall} The schedule ends at ᾱ_(T−1) = "
-            f"{result['params']['alpha_bar_last']:.3f}.")
+    wall = f" Training took {meta['wall_seconds'] / 3600:.1f} h on {meta['machine']}." if "wall_seconds" in meta else ""
+    return (
+        f"Denoiser: width {m.width}, {m.depth} residual blocks, {m.expansion}× inner width, embeddings {m.emb} "
+        f"wide ({n_par / 1e6:.2f}M parameters; the paper's has 25.6M). Trained for {model.step:,} steps at batch "
+        f"{t.batch} with {_schedule(result, preset, robot)}.{wall} The schedule ends at ᾱ_(T−1) = "
+        f"{result['params']['alpha_bar_last']:.3f}."
+    )
 
 
 def _restart_paragraph(result: dict, paper: dict) -> str:
@@ -77,16 +93,24 @@ def _restart_paragraph(result: dict, paper: dict) -> str:
     drops = [a - b for a, b in zip(vals, vals[1:])]
     after = [curve["steps"].index(s) + 1 for s in ends[:-1]]  # the first evaluation after each restart
     costs = sum(i < len(orn) and orn[i] > orn[i - 1] for i in after)
-    trend = ("each cycle ended below the previous one" if all(d > 0 for d in drops)
-             else f"{sum(d > 0 for d in drops)} of {len(drops)} cycles ended below the previous one")
+    trend = (
+        "each cycle ended below the previous one"
+        if all(d > 0 for d in drops)
+        else f"{sum(d > 0 for d in drops)} of {len(drops)} cycles ended below the previous one"
+    )
     if all(d > 0 for d in drops) and all(x >= y for x, y in zip(drops, drops[1:])):
         trend += ", by less each time"
-    return ("The orientation families learn last. The one "
-            + ("furthest from the paper" if paper[worst]["orn_deg"] else "with the largest orientation error")
-            + f" at the end, {FAMILIES[worst].label}, stood at " + " → ".join(f"{v:.1f}°" for v in vals)
-            + " at the end of each cycle (steps " + ", ".join(f"{s:,}" for s in ends) + f"). At {costs} of "
-            f"{len(after)} warm restarts the first evaluation after it was worse than the one at the restart, and "
-            f"{trend}.")
+    return (
+        "The orientation families learn last. The one "
+        + ("furthest from the paper" if paper[worst]["orn_deg"] else "with the largest orientation error")
+        + f" at the end, {FAMILIES[worst].label}, stood at "
+        + " → ".join(f"{v:.1f}°" for v in vals)
+        + " at the end of each cycle (steps "
+        + ", ".join(f"{s:,}" for s in ends)
+        + f"). At {costs} of "
+        f"{len(after)} warm restarts the first evaluation after it was worse than the one at the restart, and "
+        f"{trend}."
+    )
 
 
 def learning_curve_paragraphs(result: dict, paper: dict) -> list[str]:
@@ -102,8 +126,15 @@ def sample_error_table(result: dict, paper: dict) -> str:
     """The held-out sample-error table: per family its intrinsic dimension and, per metric, *paper / median
     [95 % CI] (×ratio)* (:func:`ikgeo.report._format.median_versus`)."""
     n = load_robot(result["params"]["robot"]).n
-    rows = [[FAMILIES[f].label, f"{n - e['k']}", median_versus(e["heldout"]["pos_mm"], paper[f]["pos_mm"]),
-             median_versus(e["heldout"]["orn_deg"], paper[f]["orn_deg"])] for f, e in result["families"].items()]
+    rows = [
+        [
+            FAMILIES[f].label,
+            f"{n - e['k']}",
+            median_versus(e["heldout"]["pos_mm"], paper[f]["pos_mm"]),
+            median_versus(e["heldout"]["orn_deg"], paper[f]["orn_deg"]),
+        ]
+        for f, e in result["families"].items()
+    ]
     return markdown_table(["constraint", "ID", "position [mm]", "orientation [°]"], rows)
 
 
@@ -117,20 +148,29 @@ def paper_agreement_paragraph(result: dict, paper: dict) -> str:
             d, p = e["heldout"][metric], paper[f][metric]
             if d is None or p is None or d["median"] <= FACTOR * p:
                 continue
-            misses.append(f"{FAMILIES[f].label} {'position' if metric == 'pos_mm' else 'orientation'} "
-                          f"({d['median']:.1f}{unit}, {d['median'] / p:.2f}×)")
+            misses.append(
+                f"{FAMILIES[f].label} {'position' if metric == 'pos_mm' else 'orientation'} "
+                f"({d['median']:.1f}{unit}, {d['median'] / p:.2f}×)"
+            )
             if d["ci_low"] <= FACTOR * p:
                 undecided.append(FAMILIES[f].label)
     n_vals = sum(fams[f]["heldout"][mt] is not None and paper[f][mt] is not None for f in fams for mt in _METRICS)
     if not misses:
-        return (f"All {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's." if n_vals else
-                f"The paper reports no sample errors for the {label}.")
-    text = (f"{n_vals - len(misses)} of {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's; "
-            f"{len(misses)} are not: " + "; ".join(misses) + ".")
+        return (
+            f"All {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's."
+            if n_vals
+            else f"The paper reports no sample errors for the {label}."
+        )
+    text = (
+        f"{n_vals - len(misses)} of {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's; "
+        f"{len(misses)} are not: " + "; ".join(misses) + "."
+    )
     if undecided:
-        text += (" For " + ", ".join(sorted(set(undecided))) + f" {FACTOR:g}× the paper's value lies inside the 95 % "
-                 f"interval, so with this many targets the miss cannot be told apart from a value just within "
-                 f"{FACTOR:g}×.")
+        text += (
+            " For " + ", ".join(sorted(set(undecided))) + f" {FACTOR:g}× the paper's value lies inside the 95 % "
+            f"interval, so with this many targets the miss cannot be told apart from a value just within "
+            f"{FACTOR:g}×."
+        )
     return text
 
 
@@ -149,12 +189,16 @@ def _fit_sentences(tr: dict) -> str:
     """The range and median of the training-target ratios ``tr``, and whether the error is one of fit (median
     within 0.7–1.3) or differs between the splits."""
     median = sorted(tr.values())[len(tr) // 2]
-    text = (f"Training targets against held-out targets: the error ratio ranges from {min(tr.values()):.2f} to "
-            f"{max(tr.values()):.2f} (median {median:.2f}). ")
-    return text + ("The model errs about as much on the targets it was trained on as on new ones, so its error is a "
-                   "matter of fit (network size and training steps), not of how many configurations it saw. "
-                   if 0.7 <= median <= 1.3 else
-                   "The errors on training and held-out targets differ markedly; see the figure. ")
+    text = (
+        f"Training targets against held-out targets: the error ratio ranges from {min(tr.values()):.2f} to "
+        f"{max(tr.values()):.2f} (median {median:.2f}). "
+    )
+    return text + (
+        "The model errs about as much on the targets it was trained on as on new ones, so its error is a "
+        "matter of fit (network size and training steps), not of how many configurations it saw. "
+        if 0.7 <= median <= 1.3
+        else "The errors on training and held-out targets differ markedly; see the figure. "
+    )
 
 
 def _exact_start_sentence(result: dict, ex: dict) -> str:
@@ -163,14 +207,18 @@ def _exact_start_sentence(result: dict, ex: dict) -> str:
     fams = result["families"]
     orn_ex = {f: v for (f, mt), v in ex.items() if mt == "orn_deg"}
     if not orn_ex:
-        return (f"Starting from the exact marginal changes the position errors by a factor of {min(ex.values()):.2f}–"
-                f"{max(ex.values()):.2f}. ")
+        return (
+            f"Starting from the exact marginal changes the position errors by a factor of {min(ex.values()):.2f}–"
+            f"{max(ex.values()):.2f}. "
+        )
     best = min(orn_ex, key=orn_ex.get)
     pos = [v for (f, mt), v in ex.items() if mt == "pos_mm"]
-    return (f"Starting from the exact marginal changes the orientation errors by a factor of "
-            f"{min(orn_ex.values()):.2f}–{max(orn_ex.values()):.2f} (largest gain: {FAMILIES[best].label}, "
-            f"{fams[best]['heldout']['orn_deg']['median']:.1f}° → {fams[best]['exact_start']['orn_deg']['median']:.1f}°) "
-            f"and the position errors by {min(pos):.2f}–{max(pos):.2f}. ")
+    return (
+        f"Starting from the exact marginal changes the orientation errors by a factor of "
+        f"{min(orn_ex.values()):.2f}–{max(orn_ex.values()):.2f} (largest gain: {FAMILIES[best].label}, "
+        f"{fams[best]['heldout']['orn_deg']['median']:.1f}° → {fams[best]['exact_start']['orn_deg']['median']:.1f}°) "
+        f"and the position errors by {min(pos):.2f}–{max(pos):.2f}. "
+    )
 
 
 def _renoised_sentence(result: dict, ex: dict) -> str:
@@ -180,21 +228,30 @@ def _renoised_sentence(result: dict, ex: dict) -> str:
     gain = {key: (1 - rn[key]) / (1 - ex[key]) for key in ex if ex[key] < 0.9}
     if not gain:
         return ""
-    orn = [f"{FAMILIES[f].label} {fams[f]['heldout']['orn_deg']['median']:.1f}° → "
-           f"{fams[f]['renoised']['orn_deg']['median']:.1f}°" for f in fams if fams[f]["heldout"]["orn_deg"] is not None]
-    return (f" Without using the answer, the renoised start ({result['params']['renoise_passes']} passes) recovers "
-            f"a median {100 * sorted(gain.values())[len(gain) // 2]:.0f} % of the exact start's gain, over the errors "
-            f"where that gain exceeds 10 %; in orientation: " + ", ".join(orn) + ".")
+    orn = [
+        f"{FAMILIES[f].label} {fams[f]['heldout']['orn_deg']['median']:.1f}° → "
+        f"{fams[f]['renoised']['orn_deg']['median']:.1f}°"
+        for f in fams
+        if fams[f]["heldout"]["orn_deg"] is not None
+    ]
+    return (
+        f" Without using the answer, the renoised start ({result['params']['renoise_passes']} passes) recovers "
+        f"a median {100 * sorted(gain.values())[len(gain) // 2]:.0f} % of the exact start's gain, over the errors "
+        f"where that gain exceeds 10 %; in orientation: " + ", ".join(orn) + "."
+    )
 
 
 def causes_paragraph(result: dict) -> str:
     """What holds the samples back: training against held-out targets, the exact start against N(0, I), and how
     much of the exact start's gain the renoised start recovers."""
     ex = _ratios(result, "exact_start")
-    return (_fit_sentences(_ratios(result, "train")) + _exact_start_sentence(result, ex)
-            + "A factor well below one means that part of this network's error comes from starting the chain where "
-            "training never put x_(T−1). The paper's schedule, kept here for fidelity, has the same mismatch; how "
-            "much of the paper's model's error it explains is not known." + _renoised_sentence(result, ex))
+    return (
+        _fit_sentences(_ratios(result, "train"))
+        + _exact_start_sentence(result, ex)
+        + "A factor well below one means that part of this network's error comes from starting the chain where "
+        "training never put x_(T−1). The paper's schedule, kept here for fidelity, has the same mismatch; how "
+        "much of the paper's model's error it explains is not known." + _renoised_sentence(result, ex)
+    )
 
 
 def row_error_table(result: dict) -> str:
@@ -218,12 +275,27 @@ def roll_paragraphs(result: dict) -> list[str]:
     full = [f for f in fams if "rot z*" in fams[f]["heldout"]["rows"]]
     if not full:
         return []
-    roll_first = [f for f in full if max(fams[f]["heldout"]["rows"], key=lambda lab: fams[f]["heldout"]["rows"][lab]
-                                         if lab.startswith("rot") else -1) == "rot z*"]
-    roll_drop = [f for f in full if max((lab for lab in fams[f]["heldout"]["rows"] if lab.startswith("rot")),
-                                        key=lambda lab: _start_drop(fams[f], lab)) == "rot z*"]
-    return [f"On {len(roll_first)} of the {len(full)} families that fix the whole orientation, the largest rotation "
-            "row is rot z*, the roll about the flange axis"
-            + (f" ({', '.join(FAMILIES[f].label for f in roll_first)})" if roll_first else "")
-            + f"; on {len(roll_drop)} of them the exact start lowers rot z* by more degrees than any other rotation "
-            "row."]
+    roll_first = [
+        f
+        for f in full
+        if max(
+            fams[f]["heldout"]["rows"], key=lambda lab: fams[f]["heldout"]["rows"][lab] if lab.startswith("rot") else -1
+        )
+        == "rot z*"
+    ]
+    roll_drop = [
+        f
+        for f in full
+        if max(
+            (lab for lab in fams[f]["heldout"]["rows"] if lab.startswith("rot")),
+            key=lambda lab: _start_drop(fams[f], lab),
+        )
+        == "rot z*"
+    ]
+    return [
+        f"On {len(roll_first)} of the {len(full)} families that fix the whole orientation, the largest rotation "
+        "row is rot z*, the roll about the flange axis"
+        + (f" ({', '.join(FAMILIES[f].label for f in roll_first)})" if roll_first else "")
+        + f"; on {len(roll_drop)} of them the exact start lowers rot z* by more degrees than any other rotation "
+        "row."
+    ]

@@ -13,8 +13,19 @@ from ikgeo.paths import read_results
 from ikgeo.report._format import markdown_table, verdict_mark, word_list
 from ikgeo.robots import ROBOTS
 
-__all__ = ["NO_ARM_WITH_BOTH", "arms_with_both", "claims_table", "headline", "history_line", "misses_list",
-           "overview_notes", "paper_ratio_rows", "redraw_notes", "results_of", "training_history_list"]
+__all__ = [
+    "NO_ARM_WITH_BOTH",
+    "arms_with_both",
+    "claims_table",
+    "headline",
+    "history_line",
+    "misses_list",
+    "overview_notes",
+    "paper_ratio_rows",
+    "redraw_notes",
+    "results_of",
+    "training_history_list",
+]
 
 NO_ARM_WITH_BOTH = "No arm has both an intrinsic-dimension and an interpolation results file yet."
 
@@ -28,8 +39,10 @@ def headline(verdicts: list[dict], robots: Sequence[str], preset: str) -> str:
     """The sentence counting the verdicts that were measured, and how many of them hold."""
     held = sum(bool(v["holds"]) for v in verdicts)
     measured = sum(v["holds"] is not None for v in verdicts)
-    return (f"Of the {measured} verdicts on this page ({len(robots)} arm{'s' if len(robots) > 1 else ''}, "
-            f"preset `{preset}`), **{held} hold** and {measured - held} miss.")
+    return (
+        f"Of the {measured} verdicts on this page ({len(robots)} arm{'s' if len(robots) > 1 else ''}, "
+        f"preset `{preset}`), **{held} hold** and {measured - held} miss."
+    )
 
 
 def _linked_mark(v: dict) -> str:
@@ -68,15 +81,20 @@ def redraw_notes(id_results: Sequence[dict | None], robots: Sequence[str]) -> li
         if res is None:
             continue
         draws = res["params"].get("spread_draws", 0)
-        margin = [f"{FAMILIES[f].label} in {e['seed_spread']['exact_draws']} of {draws}"
-                  for f, e in res["families"].items() if draws and e["seed_spread"]["exact_draws"] < draws]
+        margin = [
+            f"{FAMILIES[f].label} in {e['seed_spread']['exact_draws']} of {draws}"
+            for f, e in res["families"].items()
+            if draws and e["seed_spread"]["exact_draws"] < draws
+        ]
         if margin:
             spread.append(f"on the {ROBOTS[r].label}, {word_list(margin)}")
     if not spread:
         return []
-    return ["Each ID page also redraws every Score-SVD† estimate with new samples and perturbations. Those redraws "
-            "land on n − k " + "; ".join(spread) + ", and in all of them on every other condition. A condition exact "
-            "in only some of the redraws can read otherwise with another seed, whichever way its verdict above went."]
+    return [
+        "Each ID page also redraws every Score-SVD† estimate with new samples and perturbations. Those redraws "
+        "land on n − k " + "; ".join(spread) + ", and in all of them on every other condition. A condition exact "
+        "in only some of the redraws can read otherwise with another seed, whichever way its verdict above went."
+    ]
 
 
 def overview_notes(id_results: Sequence[dict | None], interp_results: Sequence[dict | None]) -> list[str]:
@@ -87,16 +105,18 @@ def overview_notes(id_results: Sequence[dict | None], interp_results: Sequence[d
     return []
 
 
-def arms_with_both(id_results: Sequence[dict | None],
-                   interp_results: Sequence[dict | None]) -> tuple[list[dict], list[dict]]:
+def arms_with_both(
+    id_results: Sequence[dict | None], interp_results: Sequence[dict | None]
+) -> tuple[list[dict], list[dict]]:
     """The ``intrinsic_dim.json`` and the ``interpolation.json`` results of the arms that have both, as two lists in
     the arms' order (both empty when no arm has)."""
     pairs = [(i, j) for i, j in zip(id_results, interp_results) if i is not None and j is not None]
     return [i for i, _ in pairs], [j for _, j in pairs]
 
 
-def paper_ratio_rows(robots: Sequence[str], samples: Sequence[dict | None],
-                     interp_results: Sequence[dict | None]) -> list[dict]:
+def paper_ratio_rows(
+    robots: Sequence[str], samples: Sequence[dict | None], interp_results: Sequence[dict | None]
+) -> list[dict]:
     """This run's median errors over the paper's (:func:`ikgeo.analysis.scorecard.error_ratios`) for each robot's
     ``samples.json`` and then ``interpolation.json`` (``samples``, ``interp_results``: one per robot, None where
     missing), robot after robot."""
@@ -109,7 +129,7 @@ def paper_ratio_rows(robots: Sequence[str], samples: Sequence[dict | None],
 
 
 def _held(verdicts: list[dict]) -> str:
-    """"h of n": how many of ``verdicts`` hold."""
+    """ "h of n": how many of ``verdicts`` hold."""
     return f"{sum(bool(v['holds']) for v in verdicts)} of {len(verdicts)}"
 
 
@@ -121,10 +141,12 @@ def _extrapolation(history: dict) -> str:
         return ""
     reach = [r["steps_to_goal"] for r in rows if r["steps_to_goal"]]
     if reach:
-        trend = ("; continuing each one's trend over the checkpoints (its fitted log–log slope) brings "
-                 + ("all of them" if len(reach) == len(rows) else f"{len(reach)} of them")
-                 + f" within {FACTOR:g}× by about {max(reach) / 1e3:,.0f}k steps "
-                 f"({max(reach) / steps[-1]:.1f}× this run's training)")
+        trend = (
+            "; continuing each one's trend over the checkpoints (its fitted log–log slope) brings "
+            + ("all of them" if len(reach) == len(rows) else f"{len(reach)} of them")
+            + f" within {FACTOR:g}× by about {max(reach) / 1e3:,.0f}k steps "
+            f"({max(reach) / steps[-1]:.1f}× this run's training)"
+        )
     else:
         trend = "; on its present trend none of them comes within 2× in reach"
     return f" {len(rows)} error{'s are' if len(rows) > 1 else ' is'} still above {FACTOR:g}× the paper's" + trend + "."
@@ -139,17 +161,21 @@ def _width_probe(robot: str, history: dict, probe: dict | None) -> str:
     pp, steps = probe["params"], history["params"]["steps"]
     if pp["probe_sha256"] == history["params"]["sha256"]:  # the wider network is this run
         last = pp["base_steps"][-1]
-        return (f" This run is a wider network ({pp['probe_model']['width']} wide, "
-                f"{pp['probe_parameters'] / 1e6:.1f}M parameters) that replaced a {pp['base_model']['width']}-wide "
-                f"run ({pp['base_parameters'] / 1e6:.2f}M), which held {_held(probe['verdicts']['base'][-1])} at its "
-                f"last step, {last // 1000}k (see the [width comparison](training_history_{robot}.ipynb)).")
+        return (
+            f" This run is a wider network ({pp['probe_model']['width']} wide, "
+            f"{pp['probe_parameters'] / 1e6:.1f}M parameters) that replaced a {pp['base_model']['width']}-wide "
+            f"run ({pp['base_parameters'] / 1e6:.2f}M), which held {_held(probe['verdicts']['base'][-1])} at its "
+            f"last step, {last // 1000}k (see the [width comparison](training_history_{robot}.ipynb))."
+        )
     if pp["base_steps"] == steps:
         last = pp["probe_steps"][-1]
         at = steps.index(last) if last in steps else None
-        return (f" A wider network ({pp['probe_model']['width']} wide, {pp['probe_parameters'] / 1e6:.1f}M "
-                f"parameters) trained for {last // 1000}k steps holds {_held(probe['verdicts']['probe'][-1])}"
-                + (f", this run at the same step {_held(probe['verdicts']['base'][at])}" if at is not None else "")
-                + f" (see the [width probe](training_history_{robot}.ipynb)).")
+        return (
+            f" A wider network ({pp['probe_model']['width']} wide, {pp['probe_parameters'] / 1e6:.1f}M "
+            f"parameters) trained for {last // 1000}k steps holds {_held(probe['verdicts']['probe'][-1])}"
+            + (f", this run at the same step {_held(probe['verdicts']['base'][at])}" if at is not None else "")
+            + f" (see the [width probe](training_history_{robot}.ipynb))."
+        )
     return ""
 
 
@@ -158,14 +184,21 @@ def history_line(robot: str, history: dict, probe: dict | None) -> str:
     errors still above the paper's and their trend, and the width probe (``probe``: ``width_probe.json`` or
     None)."""
     steps = history["params"]["steps"]
-    return (f"* [{ROBOTS[robot].label}](training_history_{robot}.ipynb): claims on samples, dimension and "
-            f"interpolation holding at steps " + ", ".join(f"{s // 1000}k" for s in steps) + ": "
-            + " → ".join(_held(vs) for vs in history["verdicts"]) + "."
-            + _extrapolation(history) + _width_probe(robot, history, probe))
+    return (
+        f"* [{ROBOTS[robot].label}](training_history_{robot}.ipynb): claims on samples, dimension and "
+        f"interpolation holding at steps "
+        + ", ".join(f"{s // 1000}k" for s in steps)
+        + ": "
+        + " → ".join(_held(vs) for vs in history["verdicts"])
+        + "."
+        + _extrapolation(history)
+        + _width_probe(robot, history, probe)
+    )
 
 
-def training_history_list(robots: Sequence[str], histories: Sequence[dict | None],
-                          probes: Sequence[dict | None]) -> str:
+def training_history_list(
+    robots: Sequence[str], histories: Sequence[dict | None], probes: Sequence[dict | None]
+) -> str:
     """A Markdown list with :func:`history_line` for each robot that has a ``training_history.json`` (``histories``,
     ``probes``: one per robot, None where missing); a sentence when none has."""
     lines = [history_line(r, h, p) for r, h, p in zip(robots, histories, probes) if h is not None]

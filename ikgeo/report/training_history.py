@@ -15,10 +15,23 @@ from ikgeo.presets import get_preset
 from ikgeo.report._format import markdown_table, word_list
 from ikgeo.robots import ROBOTS, load_robot
 
-__all__ = ["METRIC_NAMES", "check_parameters", "checkpoints_table", "claims_holding_sentence", "claims_table",
-           "extrapolation_outputs", "extrapolation_paragraph", "extrapolation_table", "history_is_stale",
-           "history_result", "id_outputs", "id_paragraph", "redraws_paragraphs", "trajectory_notes",
-           "within_factor_sentence"]
+__all__ = [
+    "METRIC_NAMES",
+    "check_parameters",
+    "checkpoints_table",
+    "claims_holding_sentence",
+    "claims_table",
+    "extrapolation_outputs",
+    "extrapolation_paragraph",
+    "extrapolation_table",
+    "history_is_stale",
+    "history_result",
+    "id_outputs",
+    "id_paragraph",
+    "redraws_paragraphs",
+    "trajectory_notes",
+    "within_factor_sentence",
+]
 
 # an error's metric key → (its name in the page's tables, the unit its paper value is printed with)
 METRIC_NAMES = {"pos_mm": ("position", " mm"), "orn_deg": ("orientation", "°")}
@@ -40,9 +53,11 @@ def history_is_stale(result: dict | None, robot: str, preset: str, seed: int, st
     (its ``meta.json`` in :func:`ikgeo.paths.run_dir`), ``seed`` and ``study_parameters``."""
     meta_file = run_dir(robot, get_preset(preset)) / "meta.json"
     meta = json.loads(meta_file.read_text()) if meta_file.exists() else {}
-    return result is None or (result["params"]["sha256"][-1] != meta.get("ema_sha256")
-                              or result["params"]["seed"] != seed
-                              or result["params"]["study_parameters"] != json.loads(json.dumps(study_parameters)))
+    return result is None or (
+        result["params"]["sha256"][-1] != meta.get("ema_sha256")
+        or result["params"]["seed"] != seed
+        or result["params"]["study_parameters"] != json.loads(json.dumps(study_parameters))
+    )
 
 
 def history_result(robot: str, preset: str, *, rerun: bool, seed: int, study_parameters: dict) -> dict:
@@ -62,8 +77,10 @@ def _label(result: dict) -> str:
 def checkpoints_table(result: dict) -> str:
     """A Markdown table of the checkpoints: training step, the commit each was read from, training time to it."""
     p = result["params"]
-    rows = [[f"{s:,}", f"`{c[:10]}`" if c else "working tree", f"{w / 3600:.1f} h" if w else "–"]
-            for s, c, w in zip(p["steps"], p["commits"], p["wall_seconds"])]
+    rows = [
+        [f"{s:,}", f"`{c[:10]}`" if c else "working tree", f"{w / 3600:.1f} h" if w else "–"]
+        for s, c, w in zip(p["steps"], p["commits"], p["wall_seconds"])
+    ]
     return markdown_table(["training step", "read from commit", "training time to this step"], rows)
 
 
@@ -91,12 +108,16 @@ def claims_table(result: dict) -> str:
 
 
 def claims_holding_sentence(result: dict) -> str:
-    """"Claims holding on the <robot>: 6 of 9 → … at steps …": the count of holding claims per checkpoint."""
+    """ "Claims holding on the <robot>: 6 of 9 → … at steps …": the count of holding claims per checkpoint."""
     steps = result["params"]["steps"]
     held = [sum(bool(v["holds"]) for v in vs) for vs in result["verdicts"]]
-    return (f"Claims holding on the {_label(result)}: "
-            + " → ".join(f"{h} of {len(vs)}" for h, vs in zip(held, result["verdicts"]))
-            + " at steps " + ", ".join(f"{s:,}" for s in steps) + ".")
+    return (
+        f"Claims holding on the {_label(result)}: "
+        + " → ".join(f"{h} of {len(vs)}" for h, vs in zip(held, result["verdicts"]))
+        + " at steps "
+        + ", ".join(f"{s:,}" for s in steps)
+        + "."
+    )
 
 
 def _hours(seconds: float) -> str:
@@ -111,7 +132,7 @@ def _pace(result: dict) -> float | None:
 
 
 def _error_name(r: dict) -> str:
-    """"Plane + Orientation, orientation": the family and metric of one ratio row."""
+    """ "Plane + Orientation, orientation": the family and metric of one ratio row."""
     return f"{FAMILIES[r['family']].label}, {METRIC_NAMES[r['metric']][0]}"
 
 
@@ -131,12 +152,29 @@ def extrapolation_table(result: dict) -> str:
     rows = []
     for r in result["extrapolation"]:
         goal = r["steps_to_goal"]
-        rows.append([r["section"], _error_name(r), f"{r['paper']:g}{METRIC_NAMES[r['metric']][1]}",
-                     " → ".join("–" if x is None else f"{x:.2f}×" for x in r["ratio"]),
-                     "–" if r["slope"] is None else f"{r['slope']:.2f}", _goal_cell(r, last),
-                     "–" if goal is None or pace is None else _hours((goal - last) * pace)])
-    return markdown_table(["section", "error", "paper", "this run ÷ paper at each step", "slope",
-                           f"extrapolated {FACTOR:g}× at", "at this run's pace"], rows)
+        rows.append(
+            [
+                r["section"],
+                _error_name(r),
+                f"{r['paper']:g}{METRIC_NAMES[r['metric']][1]}",
+                " → ".join("–" if x is None else f"{x:.2f}×" for x in r["ratio"]),
+                "–" if r["slope"] is None else f"{r['slope']:.2f}",
+                _goal_cell(r, last),
+                "–" if goal is None or pace is None else _hours((goal - last) * pace),
+            ]
+        )
+    return markdown_table(
+        [
+            "section",
+            "error",
+            "paper",
+            "this run ÷ paper at each step",
+            "slope",
+            f"extrapolated {FACTOR:g}× at",
+            "at this run's pace",
+        ],
+        rows,
+    )
 
 
 def extrapolation_paragraph(result: dict, preset: str) -> str:
@@ -146,26 +184,37 @@ def extrapolation_paragraph(result: dict, preset: str) -> str:
     rows = result["extrapolation"]
     steps, pace, label = result["params"]["steps"], _pace(result), _label(result)
     plural = len(rows) > 1
-    text = (f"{len(rows)} error{'s' if plural else ''} of the {label} {'are' if plural else 'is'} above "
-            f"{FACTOR:g}× the paper's at step {steps[-1]:,}. ")
+    text = (
+        f"{len(rows)} error{'s' if plural else ''} of the {label} {'are' if plural else 'is'} above "
+        f"{FACTOR:g}× the paper's at step {steps[-1]:,}. "
+    )
     reach = [r["steps_to_goal"] for r in rows if r["steps_to_goal"]]
     if reach:
-        text += (f"Extrapolated, the last of them would come within {FACTOR:g}× at about {max(reach) / 1e3:,.0f}k "
-                 f"steps, {max(reach) / steps[-1]:.1f}× the training so far")
-        text += (f", {_hours((max(reach) - steps[-1]) * pace)} on this machine at this size. " if pace else ". ")
+        text += (
+            f"Extrapolated, the last of them would come within {FACTOR:g}× at about {max(reach) / 1e3:,.0f}k "
+            f"steps, {max(reach) / steps[-1]:.1f}× the training so far"
+        )
+        text += f", {_hours((max(reach) - steps[-1]) * pace)} on this machine at this size. " if pace else ". "
     train = get_preset(preset).train
     if train.restarts and pace:
         cycle = steps[-1] - train.restarts[-1][0]
-        text += (f"These checkpoints are cycle ends, and a warm restart first raises the errors before its cycle ends "
-                 f"below the last one, so the smallest addition that could show such a gain is a whole cycle "
-                 f"({cycle:,} steps like the last one, {_hours(cycle * pace).removesuffix(' more')} here). ")
+        text += (
+            f"These checkpoints are cycle ends, and a warm restart first raises the errors before its cycle ends "
+            f"below the last one, so the smallest addition that could show such a gain is a whole cycle "
+            f"({cycle:,} steps like the last one, {_hours(cycle * pace).removesuffix(' more')} here). "
+        )
     low_t = train.low_t
     if low_t is not None and low_t[0] < steps[-1]:
-        text += (f"The cycles from step {low_t[0]:,} on also drew a share {low_t[2]:g} of each batch's noise levels "
-                 f"from t < {low_t[1]} (`TrainConfig.low_t`, models/README.md), so the points from there on mix more "
-                 "steps with another recipe and the slope through them is not that of steps alone. ")
-    flat = [f"{FAMILIES[r['family']].label} {METRIC_NAMES[r['metric']][0]} ({r['section']})" for r in rows
-            if r["steps_to_goal"] is None and (r["slope"] or 0) >= 0]
+        text += (
+            f"The cycles from step {low_t[0]:,} on also drew a share {low_t[2]:g} of each batch's noise levels "
+            f"from t < {low_t[1]} (`TrainConfig.low_t`, models/README.md), so the points from there on mix more "
+            "steps with another recipe and the slope through them is not that of steps alone. "
+        )
+    flat = [
+        f"{FAMILIES[r['family']].label} {METRIC_NAMES[r['metric']][0]} ({r['section']})"
+        for r in rows
+        if r["steps_to_goal"] is None and (r["slope"] or 0) >= 0
+    ]
     if flat:
         text += "The trend does not fall for " + word_list(flat) + ", so more steps alone are not indicated there. "
     return text
@@ -173,8 +222,10 @@ def extrapolation_paragraph(result: dict, preset: str) -> str:
 
 def within_factor_sentence(result: dict) -> str:
     """The sentence for a run with no error above ``FACTOR`` × the paper's at its last checkpoint."""
-    return (f"Every sample and interpolation error of the {_label(result)} is within {FACTOR:g}× of the paper's at "
-            f"step {result['params']['steps'][-1]:,}; there is nothing to extrapolate.")
+    return (
+        f"Every sample and interpolation error of the {_label(result)} is within {FACTOR:g}× of the paper's at "
+        f"step {result['params']['steps'][-1]:,}; there is nothing to extrapolate."
+    )
 
 
 def extrapolation_outputs(result: dict, preset: str) -> list[str]:
@@ -191,15 +242,25 @@ def id_paragraph(result: dict) -> str:
     ids, p, label = result["intrinsic_dim"], result["params"], _label(result)
     wrong = [f for f, e in ids.items() if abs(e["score_svd_dagger"][-1] - e["analytic_id"]) >= 0.5]
     if not wrong:
-        return (f"Score-SVD† at t = {p['t']} equals n − k on every family of the {label} at step "
-                f"{p['steps'][-1]:,}; the figure shows from which checkpoint on.")
-    parts = [f"{FAMILIES[f].label} (n − k = {ids[f]['analytic_id']}; exact on "
-             + " → ".join(str(x) for x in ids[f]["exact_targets"]) + f" of {ids[f]['targets']} targets, median "
-             + " → ".join(f"{x:g}" for x in ids[f]["score_svd_dagger"]) + ")" for f in wrong]
-    return (f"Score-SVD† at t = {p['t']} misses the analytic dimension on the {label} for " + word_list(parts)
-            + ", over the same checkpoints. The median over targets is exact once more than half of the targets are; "
-            "where the count of exact targets creeps up from checkpoint to checkpoint, more training is on the way to "
-            "closing the miss, and where it stalls, it is not.")
+        return (
+            f"Score-SVD† at t = {p['t']} equals n − k on every family of the {label} at step "
+            f"{p['steps'][-1]:,}; the figure shows from which checkpoint on."
+        )
+    parts = [
+        f"{FAMILIES[f].label} (n − k = {ids[f]['analytic_id']}; exact on "
+        + " → ".join(str(x) for x in ids[f]["exact_targets"])
+        + f" of {ids[f]['targets']} targets, median "
+        + " → ".join(f"{x:g}" for x in ids[f]["score_svd_dagger"])
+        + ")"
+        for f in wrong
+    ]
+    return (
+        f"Score-SVD† at t = {p['t']} misses the analytic dimension on the {label} for "
+        + word_list(parts)
+        + ", over the same checkpoints. The median over targets is exact once more than half of the targets are; "
+        "where the count of exact targets creeps up from checkpoint to checkpoint, more training is on the way to "
+        "closing the miss, and where it stalls, it is not."
+    )
 
 
 def redraws_paragraphs(result: dict) -> list[str]:
@@ -211,14 +272,22 @@ def redraws_paragraphs(result: dict) -> list[str]:
         return []
     margin = [f for f, e in ids.items() if e["exact_draws"][-1] < draws]
     if not margin:
-        return [f"Every one of the ID study's {draws} redraws of each estimate (the ID page's spread) is exact "
-                f"at step {result['params']['steps'][-1]:,}."]
-    return [f"The ID study also redraws each estimate {draws} times (new samples and perturbations; the ID page's "
-            "spread). Not all of those redraws are exact at the last step on " + word_list(
-                [f"{FAMILIES[f].label} (" + " → ".join(str(x) for x in ids[f]["exact_draws"]) + f" of {draws})"
-                 for f in margin])
-            + ", over the checkpoints: a count that rises says training moves the family away from the margin, "
-            "whatever the draw of the reported estimate."]
+        return [
+            f"Every one of the ID study's {draws} redraws of each estimate (the ID page's spread) is exact "
+            f"at step {result['params']['steps'][-1]:,}."
+        ]
+    return [
+        f"The ID study also redraws each estimate {draws} times (new samples and perturbations; the ID page's "
+        "spread). Not all of those redraws are exact at the last step on "
+        + word_list(
+            [
+                f"{FAMILIES[f].label} (" + " → ".join(str(x) for x in ids[f]["exact_draws"]) + f" of {draws})"
+                for f in margin
+            ]
+        )
+        + ", over the checkpoints: a count that rises says training moves the family away from the margin, "
+        "whatever the draw of the reported estimate."
+    ]
 
 
 def id_outputs(result: dict) -> list[str]:

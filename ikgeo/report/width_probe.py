@@ -18,9 +18,20 @@ from ikgeo.report._format import markdown_table
 from ikgeo.report.training_history import METRIC_NAMES
 from ikgeo.robots import ROBOTS
 
-__all__ = ["PROBE_SCRIPT", "absent_probe_notes", "at_work", "base_dir", "is_robot_run", "probe_dir", "probe_is_fresh",
-           "probe_settings",
-           "probe_outputs", "probe_paragraph", "probe_table", "width_probe_result"]
+__all__ = [
+    "PROBE_SCRIPT",
+    "absent_probe_notes",
+    "at_work",
+    "base_dir",
+    "is_robot_run",
+    "probe_dir",
+    "probe_is_fresh",
+    "probe_settings",
+    "probe_outputs",
+    "probe_paragraph",
+    "probe_table",
+    "width_probe_result",
+]
 
 # trains and measures the probe (models/probes/width/README.md); the page reads what it wrote
 PROBE_SCRIPT = "python models/probes/width/probe.py"
@@ -61,7 +72,6 @@ def is_robot_run(robot: str, preset="cpu") -> bool:
     return probe_dir(robot, preset) == run_dir(robot, preset)
 
 
-
 def _meta(folder) -> dict | None:
     """A run folder's ``meta.json``, None when there is none."""
     path = folder / "meta.json"
@@ -76,8 +86,12 @@ def probe_is_fresh(probe: dict | None, robot: str, preset: str, seed: int, histo
         return False
     base_meta = _meta(base_dir(robot, preset)) or {}
     p = probe["params"]
-    return ((p["base_sha256"][-1], p["probe_sha256"][-1], p["seed"], p["study_parameters"])
-            == (base_meta.get("ema_sha256"), probe_meta["ema_sha256"], seed, history["params"]["study_parameters"]))
+    return (p["base_sha256"][-1], p["probe_sha256"][-1], p["seed"], p["study_parameters"]) == (
+        base_meta.get("ema_sha256"),
+        probe_meta["ema_sha256"],
+        seed,
+        history["params"]["study_parameters"],
+    )
 
 
 def width_probe_result(robot: str, preset: str, history: dict, *, seed: int) -> dict | None:
@@ -94,8 +108,10 @@ def absent_probe_notes(probe: dict | None, robot: str, preset: str) -> list[str]
         return []
     label = ROBOTS[robot].label
     if preset in WIDTH_PROBES:
-        how = (f"; `{PROBE_SCRIPT} --robot {robot} --preset {preset}` trains and measures one "
-               f"({WIDTH_PROBES[preset].model.width} wide, {WIDTH_PROBES[preset].steps:,} steps).")
+        how = (
+            f"; `{PROBE_SCRIPT} --robot {robot} --preset {preset}` trains and measures one "
+            f"({WIDTH_PROBES[preset].model.width} wide, {WIDTH_PROBES[preset].steps:,} steps)."
+        )
     else:
         how = f" (the {preset} preset has none)."
     return [f"No finished wider network of the {label} is measured at this preset" + how]
@@ -119,14 +135,16 @@ def _columns(probe: dict) -> list[tuple[str, str, int]]:
 def _shown_ratios(probe: dict) -> list[dict]:
     """The ratio rows the table shows: the errors above ``FACTOR`` × the paper's in at least one column."""
     cols = _columns(probe)
-    return [r for r in probe["ratios"]
-            if any(x is not None and x > FACTOR for x in (r[who][i] for _, who, i in cols))]
+    return [r for r in probe["ratios"] if any(x is not None and x > FACTOR for x in (r[who][i] for _, who, i in cols))]
 
 
 def _missed_dimensions(probe: dict) -> list[str]:
     """The families whose Score-SVD† is exact on at most half the targets at some checkpoint of either network."""
-    return [f for f, e in probe["intrinsic_dim"].items()
-            if not all(v * 2 > e["targets"] for v in e["exact_targets"]["base"] + e["exact_targets"]["probe"])]
+    return [
+        f
+        for f, e in probe["intrinsic_dim"].items()
+        if not all(v * 2 > e["targets"] for v in e["exact_targets"]["base"] + e["exact_targets"]["probe"])
+    ]
 
 
 def _ratio_cell(x) -> str:
@@ -138,19 +156,32 @@ def probe_table(probe: dict) -> str:
     ``FACTOR`` × the paper's in some column (those above it bold), the Score-SVD† exact targets and redraws of the
     families it misses somewhere, and the number of the summary page's claims holding."""
     cols = _columns(probe)
-    rows = [[f"{r['section']}: {FAMILIES[r['family']].label}, {METRIC_NAMES[r['metric']][0]}",
-             f"{r['paper']:g}{METRIC_NAMES[r['metric']][1]}"] + [_ratio_cell(r[who][i]) for _, who, i in cols]
-            for r in _shown_ratios(probe)]
+    rows = [
+        [
+            f"{r['section']}: {FAMILIES[r['family']].label}, {METRIC_NAMES[r['metric']][0]}",
+            f"{r['paper']:g}{METRIC_NAMES[r['metric']][1]}",
+        ]
+        + [_ratio_cell(r[who][i]) for _, who, i in cols]
+        for r in _shown_ratios(probe)
+    ]
     for f in _missed_dimensions(probe):
         e = probe["intrinsic_dim"][f]
         ex, dg = e["exact_targets"], e["score_svd_dagger"]
-        rows.append([f"Score-SVD†: {FAMILIES[f].label}, exact targets", f"n − k = {e['analytic_id']}"]
-                    + [f"{ex[who][i]}/{e['targets']} (median {dg[who][i]:g})" for _, who, i in cols])
-        rows.append([f"Score-SVD†: {FAMILIES[f].label}, exact redraws", ""]
-                    + [f"{e['exact_draws'][who][i]}/{e['spread_draws']}" for _, who, i in cols])
-    rows.append(["claims holding (summary page's tests)", ""]
-                + [f"{sum(bool(v['holds']) for v in vs)} of {len(vs)}"
-                   for vs in (probe["verdicts"][who][i] for _, who, i in cols)])
+        rows.append(
+            [f"Score-SVD†: {FAMILIES[f].label}, exact targets", f"n − k = {e['analytic_id']}"]
+            + [f"{ex[who][i]}/{e['targets']} (median {dg[who][i]:g})" for _, who, i in cols]
+        )
+        rows.append(
+            [f"Score-SVD†: {FAMILIES[f].label}, exact redraws", ""]
+            + [f"{e['exact_draws'][who][i]}/{e['spread_draws']}" for _, who, i in cols]
+        )
+    rows.append(
+        ["claims holding (summary page's tests)", ""]
+        + [
+            f"{sum(bool(v['holds']) for v in vs)} of {len(vs)}"
+            for vs in (probe["verdicts"][who][i] for _, who, i in cols)
+        ]
+    )
     return markdown_table(["error", "paper"] + [c[0] for c in cols], rows)
 
 
@@ -162,8 +193,11 @@ def _comparisons(probe: dict) -> tuple[dict, list, dict]:
     pp = probe["params"]
     base_steps = pp["base_steps"]
     same_step = {s: [] for s in pp["probe_steps"] if s in base_steps}
-    same_work = {s: [] for s, w in zip(pp["probe_steps"], pp["probe_compute"])
-                 if pp["base_compute"][0] <= w <= pp["base_compute"][-1]}
+    same_work = {
+        s: []
+        for s, w in zip(pp["probe_steps"], pp["probe_compute"])
+        if pp["base_compute"][0] <= w <= pp["base_compute"][-1]
+    }
     at_end = []
     for r in _shown_ratios(probe):
         if r["probe"][-1] is not None and r["base"][-1] is not None:
@@ -200,8 +234,10 @@ def _work_verdict(share: float) -> str:
         return "On these errors width buys more per unit of work as well as per step. "
     if share < 1 / 3:
         return "On these errors width buys more per step, but not per unit of work. "
-    return ("On these errors the two widths are about even per unit of work: the wider network's gain per "
-            "step costs about as much arithmetic as it saves. ")
+    return (
+        "On these errors the two widths are about even per unit of work: the wider network's gain per "
+        "step costs about as much arithmetic as it saves. "
+    )
 
 
 def probe_paragraph(probe: dict) -> str:
@@ -213,37 +249,61 @@ def probe_paragraph(probe: dict) -> str:
     narrow, wide, base_steps = pp["base_model"]["width"], pp["probe_model"]["width"], pp["base_steps"]
     same_step, at_end, same_work = _comparisons(probe)
     last, work = pp["probe_steps"][-1], pp["probe_compute"][-1]
-    text = (f"The {label}'s run above is this {wide}-wide network; the {narrow}-wide run it replaced, "
-            f"{base_steps[-1]:,} steps, is the narrower one here. " if is_robot_run(pp["robot"], pp["preset"])
-            else "")
-    text += (f"The {wide}-wide network has {pp['probe_parameters'] / 1e6:.2f}M parameters against the {narrow}-wide "
-             f"run's {pp['base_parameters'] / 1e6:.2f}M ({pp['probe_parameters'] / pp['base_parameters']:.1f}×) and "
-             f"trained for {last:,} steps in {pp['probe_wall_seconds'][-1] / 3600:.1f} h ({pp['probe_machine']}). ")
+    text = (
+        f"The {label}'s run above is this {wide}-wide network; the {narrow}-wide run it replaced, "
+        f"{base_steps[-1]:,} steps, is the narrower one here. "
+        if is_robot_run(pp["robot"], pp["preset"])
+        else ""
+    )
+    text += (
+        f"The {wide}-wide network has {pp['probe_parameters'] / 1e6:.2f}M parameters against the {narrow}-wide "
+        f"run's {pp['base_parameters'] / 1e6:.2f}M ({pp['probe_parameters'] / pp['base_parameters']:.1f}×) and "
+        f"trained for {last:,} steps in {pp['probe_wall_seconds'][-1] / 3600:.1f} h ({pp['probe_machine']}). "
+    )
     if same_step:
-        text += (f"At the same step it is below the {narrow}-wide run on " + " and on ".join(
-            f"{sum(v)} of {'the ' * (i == 0)}{len(v)}{' errors in the table' * (i == 0)} at {s // 1000}k"
-            for i, (s, v) in enumerate(same_step.items())) + ". ")
+        text += (
+            f"At the same step it is below the {narrow}-wide run on "
+            + " and on ".join(
+                f"{sum(v)} of {'the ' * (i == 0)}{len(v)}{' errors in the table' * (i == 0)} at {s // 1000}k"
+                for i, (s, v) in enumerate(same_step.items())
+            )
+            + ". "
+        )
     if base_steps[-1] not in pp["probe_steps"] and at_end:
-        text += (f"Against the {narrow}-wide run's last checkpoint, {base_steps[-1]:,} steps, the wider one at "
-                 f"{last:,}, with {work / pp['base_compute'][-1]:.0%} of its training work, is below it on "
-                 f"{_count(at_end)}. ")
+        text += (
+            f"Against the {narrow}-wide run's last checkpoint, {base_steps[-1]:,} steps, the wider one at "
+            f"{last:,}, with {work / pp['base_compute'][-1]:.0%} of its training work, is below it on "
+            f"{_count(at_end)}. "
+        )
     measured = {s: v for s, v in same_work.items() if v}
     if measured:
         work_at = dict(zip(pp["probe_steps"], pp["probe_compute"]))
-        text += (f"At the same training work, read off the {narrow}-wide run's curve (interpolated on log–log axes "
-                 "between the checkpoints on either side), it is below that run on " + "; ".join(
-                     f"{_count(v)} at {s // 1000}k ({work_at[s] / 1e9:,.0f} × 10⁹ parameter-steps, between that "
-                     f"run's {_between(work_at[s], pp)})" for s, v in measured.items()) + ". ")
+        text += (
+            f"At the same training work, read off the {narrow}-wide run's curve (interpolated on log–log axes "
+            "between the checkpoints on either side), it is below that run on "
+            + "; ".join(
+                f"{_count(v)} at {s // 1000}k ({work_at[s] / 1e9:,.0f} × 10⁹ parameter-steps, between that "
+                f"run's {_between(work_at[s], pp)})"
+                for s, v in measured.items()
+            )
+            + ". "
+        )
         text += _work_verdict(float(np.mean(list(measured.values())[-1])))
     ids = probe["intrinsic_dim"]
     id_work = [f for f in _missed_dimensions(probe) if last in same_work]
     if id_work:
-        text += (f"On the Score-SVD† counts at {last // 1000}k, the wider network has " + "; ".join(
-            f"on {FAMILIES[f].label}, {ids[f]['exact_targets']['probe'][-1]} of {ids[f]['targets']} targets exact "
-            f"(the {narrow}-wide run at the same work: "
-            f"{at_work(work, pp['base_compute'], ids[f]['exact_targets']['base'], log_values=False):.1f}) and "
-            f"{ids[f]['exact_draws']['probe'][-1]} of {ids[f]['spread_draws']} redraws exact (that run at "
-            f"{base_steps[-1] // 1000}k: {ids[f]['exact_draws']['base'][-1]})" for f in id_work) + ".")
+        text += (
+            f"On the Score-SVD† counts at {last // 1000}k, the wider network has "
+            + "; ".join(
+                f"on {FAMILIES[f].label}, {ids[f]['exact_targets']['probe'][-1]} of {ids[f]['targets']} targets exact "
+                f"(the {narrow}-wide run at the same work: "
+                f"{at_work(work, pp['base_compute'], ids[f]['exact_targets']['base'], log_values=False):.1f}) and "
+                f"{ids[f]['exact_draws']['probe'][-1]} of {ids[f]['spread_draws']} redraws exact (that run at "
+                f"{base_steps[-1] // 1000}k: {ids[f]['exact_draws']['base'][-1]})"
+                for f in id_work
+            )
+            + "."
+        )
     return text
 
 

@@ -8,6 +8,7 @@ own pairs (seed 0, 30 targets × 5 pairs, 21 α; refine 0 reproduces the study's
 Reads results/cpu/panda/interpolation.json for t̄; writes result.json beside this file. ≈ 3.5 min on one torch
 thread on the 2-core machine. models/README.md ("Where the interpolation misses err") reads the result.
 """
+
 import json
 import sys
 import time
@@ -32,7 +33,7 @@ study = read_results(preset.name, robot.name, "interpolation")  # the study whos
 out = {"checkpoint_step": tm.step, "families": {}}
 rng = np.random.default_rng(study["params"]["seed"])
 for fam in FAMILY_NAMES:  # as run_interpolation_study draws them: every family's pairs from one generator, in order
-    tids = [t for t in ev.family_targets(fam)[:preset.data.eval_targets] if len(ev.solutions_of(t)) >= 2]
+    tids = [t for t in ev.family_targets(fam)[: preset.data.eval_targets] if len(ev.solutions_of(t)) >= 2]
     chosen = {t: select_pairs(ev.solutions_of(t), rng=rng) for t in tids}
     if fam not in ("plane+orientation", "line+orientation"):
         continue
@@ -44,7 +45,10 @@ for fam in FAMILY_NAMES:  # as run_interpolation_study draws them: every family'
         r = diagnostics(tm, robot, cons, pairs, conds, tb, n_alpha=21, refine=refine, derivatives=False)
         o = r["orn_deg"]  # (G,P,A)
         out["families"].setdefault(fam, {"t_bar": tb})[f"refine{refine}"] = {
-            "median": float(np.median(o)), "per_alpha": np.median(o.reshape(-1, o.shape[-1]), 0).round(4).tolist(),
-            "pos_median": float(np.nanmedian(r["pos_mm"])), "seconds": round(time.time() - s, 1)}
+            "median": float(np.median(o)),
+            "per_alpha": np.median(o.reshape(-1, o.shape[-1]), 0).round(4).tolist(),
+            "pos_median": float(np.nanmedian(r["pos_mm"])),
+            "seconds": round(time.time() - s, 1),
+        }
         print(fam, refine, out["families"][fam][f"refine{refine}"], flush=True)
 (Path(__file__).parent / "result.json").write_text(json.dumps(out, indent=1) + "\n")

@@ -13,6 +13,7 @@ The README ("Results files") and the book's discussion read the counts. The comm
 on the Franka's held-out set as the committed results were built (``NPY_DISABLE_CPU_FEATURES="X86_V4
 AVX512_ICL"``, see the README); on an AVX-512 build of it the Franka's total reads 75 instead of 72.
 """
+
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ def count_changed(robot: str, seed: int = 0) -> dict:
     direction = np.random.default_rng(1)
     out = {}
     for fam in FAMILY_NAMES:
-        tids = [t for t in ev.family_targets(fam)[:PRESET.data.eval_targets] if len(ev.solutions_of(t)) >= 2]
+        tids = [t for t in ev.family_targets(fam)[: PRESET.data.eval_targets] if len(ev.solutions_of(t)) >= 2]
         changed = pairs = 0
         for t in tids:
             q = ev.solutions_of(t)

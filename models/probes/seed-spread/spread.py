@@ -11,6 +11,7 @@ Writes <robot><tag>.json beside this file: per family, each seed's median and pe
 thread, ≈ 4 min per robot on the 2-core machine. models/README.md ("How much a verdict depends on the draws")
 reads the results.
 """
+
 import sys
 from pathlib import Path
 
@@ -53,8 +54,10 @@ for mode in ("perturbations", "both"):
             per_target = estimate(fam, rng, torch.Generator().manual_seed(1000 + s))
             rows[fam].append((float(np.median(per_target)), per_target.tolist()))
     for fam in FAMILY_NAMES:
-        out["families"].setdefault(fam, {})[mode] = {"medians": [m for m, _ in rows[fam]],
-                                                     "per_target": [p for _, p in rows[fam]]}
+        out["families"].setdefault(fam, {})[mode] = {
+            "medians": [m for m, _ in rows[fam]],
+            "per_target": [p for _, p in rows[fam]],
+        }
 write_json(HERE / f"{robot.name}{tag}.json", out, indent=None)
 print(robot.name)
 for fam, v in out["families"].items():

@@ -54,8 +54,9 @@ def probe_train_config(preset="cpu"):
     return preset.train.cut_at(probe_settings(preset).steps)
 
 
-def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto", steps: int | None = None,
-                progress: bool = True) -> Path:
+def train_probe(
+    robot, preset="cpu", *, resume: bool = True, device: str = "auto", steps: int | None = None, progress: bool = True
+) -> Path:
     """Train (or continue) the probe of ``robot`` at ``preset``; returns its run directory. ``steps``: overrides
     the probe's total step count, as in :func:`ikgeo.diffusion.train.train` (default: the probe's ``steps``)."""
 
@@ -63,11 +64,22 @@ def train_probe(robot, preset="cpu", *, resume: bool = True, device: str = "auto
     probe = probe_settings(preset)
     name = robot if isinstance(robot, str) else robot.name
     if is_robot_run(name, preset):
-        raise ValueError(f"the {preset.name} width probe of {name} is that robot's run (ikgeo.presets.RobotRun); "
-                         f"train it with: python -m ikgeo train --robot {name} --preset {preset.name} --resume")
-    return train(robot, preset, resume=resume, device=device, steps=steps, out_dir=probe_dir(name, preset),
-                 progress=progress, model_config=probe.model, train_config=probe_train_config(preset),
-                 identity_extra={"width_probe": asdict(probe.model)})
+        raise ValueError(
+            f"the {preset.name} width probe of {name} is that robot's run (ikgeo.presets.RobotRun); "
+            f"train it with: python -m ikgeo train --robot {name} --preset {preset.name} --resume"
+        )
+    return train(
+        robot,
+        preset,
+        resume=resume,
+        device=device,
+        steps=steps,
+        out_dir=probe_dir(name, preset),
+        progress=progress,
+        model_config=probe.model,
+        train_config=probe_train_config(preset),
+        identity_extra={"width_probe": asdict(probe.model)},
+    )
 
 
 def _checkpoints(robot: str, preset):
@@ -75,13 +87,16 @@ def _checkpoints(robot: str, preset):
     run = probe_dir(robot, preset)
     meta_path = run / "meta.json"
     if not meta_path.exists():
-        raise FileNotFoundError(f"no width probe at {run}; train it with: {PROBE_SCRIPT} --robot "
-                                f"{robot} --preset {preset.name}")
+        raise FileNotFoundError(
+            f"no width probe at {run}; train it with: {PROBE_SCRIPT} --robot {robot} --preset {preset.name}"
+        )
     meta = json.loads(meta_path.read_text())
     if meta["steps"] != probe_settings(preset).steps:
         command = "python -m ikgeo train" if is_robot_run(robot, preset) else PROBE_SCRIPT
-        raise ValueError(f"the width probe at {run} stopped at step {meta['steps']:,} of {probe_settings(preset).steps:,}; "
-                         f"continue it with: {command} --robot {robot} --preset {preset.name}")
+        raise ValueError(
+            f"the width probe at {run} stopped at step {meta['steps']:,} of {probe_settings(preset).steps:,}; "
+            f"continue it with: {command} --robot {robot} --preset {preset.name}"
+        )
     return committed_checkpoints(robot, preset, folder=run), meta
 
 
@@ -97,23 +112,42 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     preset = get_preset(preset)
     history = read_results(preset.name, robot.name, "training_history")
     if history is None:
-        raise FileNotFoundError(f"results/{preset.name}/{robot.name}/training_history.json is missing; make it "
-                                f"first with: python -m ikgeo history --robot {robot.name} --preset {preset.name}")
+        raise FileNotFoundError(
+            f"results/{preset.name}/{robot.name}/training_history.json is missing; make it "
+            f"first with: python -m ikgeo history --robot {robot.name} --preset {preset.name}"
+        )
     seed, kw = history["params"]["seed"], history["params"]["study_parameters"]
     cks, meta = _checkpoints(robot.name, preset)
     if is_robot_run(robot.name, preset):  # the history is the probe's; the base is the run it replaced
         if history["params"]["sha256"] != [ck.sha256 for ck in cks]:
-            raise ValueError(f"results/{preset.name}/{robot.name}/training_history.json was not measured on the "
-                             f"checkpoints of {probe_dir(robot.name, preset)}; re-measure it with: python -m ikgeo "
-                             f"history --robot {robot.name} --preset {preset.name}")
+            raise ValueError(
+                f"results/{preset.name}/{robot.name}/training_history.json was not measured on the "
+                f"checkpoints of {probe_dir(robot.name, preset)}; re-measure it with: python -m ikgeo "
+                f"history --robot {robot.name} --preset {preset.name}"
+            )
         probe = history
-        base = run_history_study(robot, preset, checkpoints=committed_checkpoints(robot.name, preset,
-                                                                                  folder=base_dir(robot.name, preset)),
-                                 seed=seed, study_parameters=kw, reuse_results=False, write=False, progress=progress)
+        base = run_history_study(
+            robot,
+            preset,
+            checkpoints=committed_checkpoints(robot.name, preset, folder=base_dir(robot.name, preset)),
+            seed=seed,
+            study_parameters=kw,
+            reuse_results=False,
+            write=False,
+            progress=progress,
+        )
     else:
         base = history
-        probe = run_history_study(robot, preset, checkpoints=cks, seed=seed, study_parameters=kw,
-                                  reuse_results=False, write=False, progress=progress)
+        probe = run_history_study(
+            robot,
+            preset,
+            checkpoints=cks,
+            seed=seed,
+            study_parameters=kw,
+            reuse_results=False,
+            write=False,
+            progress=progress,
+        )
     base_meta = json.loads((base_dir(robot.name, preset) / "meta.json").read_text())
     n_base, n_probe = base_meta["parameters"], meta["parameters"]
     probe_ratios = {(r["section"], r["family"], r["metric"]): r["ratio"] for r in probe["ratios"]}
@@ -121,23 +155,47 @@ def run_width_probe(robot, preset="cpu", write: bool = True, progress: bool = Tr
     def side_by_side(fam, key):  # one ID count per checkpoint of each network
         return {"base": base["intrinsic_dim"][fam][key], "probe": probe["intrinsic_dim"][fam][key]}
 
-    out = {"params": {"robot": robot.name, "preset": preset.name, "seed": seed, "study_parameters": kw,
-                      "base_model": base_meta["model_config"], "probe_model": meta["model_config"],
-                      "base_parameters": n_base, "probe_parameters": n_probe,
-                      "base_steps": base["params"]["steps"], "base_sha256": base["params"]["sha256"],
-                      "base_commits": base["params"]["commits"], "probe_steps": [ck.step for ck in cks],
-                      "base_compute": [n_base * s for s in base["params"]["steps"]],
-                      "probe_compute": [n_probe * ck.step for ck in cks],
-                      "probe_wall_seconds": [ck.wall_seconds for ck in cks], "probe_machine": meta["machine"],
-                      "probe_commits": [ck.commit for ck in cks], "probe_sha256": [ck.sha256 for ck in cks]},
-           "ratios": [{**{k: r[k] for k in ("section", "family", "metric", "paper")}, "base": r["ratio"],
-                       "probe": probe_ratios.get((r["section"], r["family"], r["metric"]), [None] * len(cks))}
-                      for r in base["ratios"]],
-           "intrinsic_dim": {fam: {"analytic_id": e["analytic_id"], "targets": e["targets"],
-                                   **{k: side_by_side(fam, k) for k in ("exact_targets", "score_svd_dagger")},
-                                   "spread_draws": e["spread_draws"], "exact_draws": side_by_side(fam, "exact_draws")}
-                             for fam, e in base["intrinsic_dim"].items()},
-           "verdicts": {"base": base["verdicts"], "probe": probe["verdicts"]}}
+    out = {
+        "params": {
+            "robot": robot.name,
+            "preset": preset.name,
+            "seed": seed,
+            "study_parameters": kw,
+            "base_model": base_meta["model_config"],
+            "probe_model": meta["model_config"],
+            "base_parameters": n_base,
+            "probe_parameters": n_probe,
+            "base_steps": base["params"]["steps"],
+            "base_sha256": base["params"]["sha256"],
+            "base_commits": base["params"]["commits"],
+            "probe_steps": [ck.step for ck in cks],
+            "base_compute": [n_base * s for s in base["params"]["steps"]],
+            "probe_compute": [n_probe * ck.step for ck in cks],
+            "probe_wall_seconds": [ck.wall_seconds for ck in cks],
+            "probe_machine": meta["machine"],
+            "probe_commits": [ck.commit for ck in cks],
+            "probe_sha256": [ck.sha256 for ck in cks],
+        },
+        "ratios": [
+            {
+                **{k: r[k] for k in ("section", "family", "metric", "paper")},
+                "base": r["ratio"],
+                "probe": probe_ratios.get((r["section"], r["family"], r["metric"]), [None] * len(cks)),
+            }
+            for r in base["ratios"]
+        ],
+        "intrinsic_dim": {
+            fam: {
+                "analytic_id": e["analytic_id"],
+                "targets": e["targets"],
+                **{k: side_by_side(fam, k) for k in ("exact_targets", "score_svd_dagger")},
+                "spread_draws": e["spread_draws"],
+                "exact_draws": side_by_side(fam, "exact_draws"),
+            }
+            for fam, e in base["intrinsic_dim"].items()
+        },
+        "verdicts": {"base": base["verdicts"], "probe": probe["verdicts"]},
+    }
     if write:
         write_results(preset.name, robot.name, "width_probe", out)
     return out
@@ -164,7 +222,9 @@ def main(argv=None) -> int:
     except (ValueError, FileNotFoundError) as e:
         print(f"{PROBE_SCRIPT}: error: {e}", file=sys.stderr)
         return 2
-    held = [f"{sum(bool(v['holds']) for v in vs)}/{len(vs)}" for side in ("base", "probe") for vs in res["verdicts"][side]]
+    held = [
+        f"{sum(bool(v['holds']) for v in vs)}/{len(vs)}" for side in ("base", "probe") for vs in res["verdicts"][side]
+    ]
     print(f"{args.robot}: claims holding, run then probe, per checkpoint: " + " → ".join(held))
     print(f"written {Path('results') / args.preset / args.robot / 'width_probe.json'}")
     return 0
