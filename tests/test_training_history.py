@@ -361,3 +361,24 @@ def test_committed_history_agrees_with_the_kept_results(robot, monkeypatch):
         for fam, e in hist["interpolation"].items():
             assert e["t_bar"][i] == kept["interpolation"]["families"][fam]["t_bar"]
             assert e["tau_med"][i] == kept["interpolation"]["families"][fam]["tau_med"]
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_committed_kept_results_are_current(robot, monkeypatch):
+    """Every committed kept result is still valid for the current code: its key is the one the history computes
+    and the package still holds every function its study ran. A change to such a function makes the history
+    page measure every checkpoint again (hours at cpu): this test names them, so the change is made knowingly
+    (re-measure with `python -m ikgeo history`, in the background)."""
+    from ikgeo.analysis import training_history as th
+    from ikgeo.code_keys import current_fingerprints, missing
+    from ikgeo.paths import REPO, results_dir
+
+    monkeypatch.setenv("IKGEO_RESULTS", str(REPO / "results"))
+    current = current_fingerprints()
+    for f in sorted((results_dir("cpu", robot) / "history").glob("*.json")):
+        kept = json.loads(f.read_text())
+        ck = th.Checkpoint(kept["step"], None, None, kept["sha256"], None)
+        assert kept["study_keys"] == th._study_keys(ck, 0, {}), f"{f.name}: key differs"
+        for study in th.STUDIES:
+            gone = missing(kept["study_code"][study], current)
+            assert not gone, f"{f.name}: {study} ran code that has changed since ({len(gone)} functions)"
