@@ -4,8 +4,8 @@ A kept result (a training-history measurement, say) may be reused only while eve
 is unchanged. :class:`CodeTrace` records the package's functions a computation executes; :func:`fingerprint_of`
 turns each into a short hash of what can change its behaviour:
 
-* its syntax tree, written back as code (``ast.unparse``), without docstrings and import statements, so that
-  editing a comment or a docstring, or moving an import, keeps the fingerprint;
+* its syntax tree, written back as code (``ast.unparse``), without docstrings, import statements and function
+  annotations, so that editing a comment, a docstring or a type hint, or moving an import, keeps the fingerprint;
 * for every global name it reads, what that name stands for: the text of a module-level constant (and of the
   constants that one reads), the text hash of a package function (of a class: of its header), or the dotted
   name of an outside object (``np`` → ``numpy``), so that rebinding a name to other code changes it.
@@ -33,8 +33,14 @@ PACKAGE = PACKAGE_DIR.name
 
 
 def _strip(node: ast.AST) -> ast.AST:
-    """``node`` without docstrings and import statements (in place)."""
+    """``node`` without docstrings, import statements and function annotations (in place): none of them changes
+    what the code computes (the package's modules defer annotations, ``from __future__ import annotations``)."""
     for sub in ast.walk(node):
+        if isinstance(sub, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            sub.returns = None
+            for arg in (*sub.args.posonlyargs, *sub.args.args, *sub.args.kwonlyargs, sub.args.vararg, sub.args.kwarg):
+                if arg is not None:
+                    arg.annotation = None
         body = getattr(sub, "body", None)
         if not isinstance(body, list):
             continue
@@ -195,7 +201,7 @@ class PackageIndex:
         """One entry per global name ``node`` reads (see the module docstring), constants followed through."""
         entries = []
         local = _imports_in(node)
-        for name in sorted(_names_read(node)):
+        for name in sorted(_names_read(_strip(ast.parse(ast.unparse(node))))):
             kind, what = self._resolve(module, name, local=local)
             if kind == "def":  # a class by its header: the methods that run are recorded themselves
                 mod_name, qual = what.split(":")

@@ -117,3 +117,12 @@ def test_a_dataclass_method_records_its_class_header(package):
     assert rec == [index.fingerprint("ikgeo.config", "ModelConfig", header=True)]
     edit("config.py", "    width: int = 512\n", "    width: int = 513\n")
     assert PackageIndex(root).records("ikgeo.config", "ModelConfig.__init__", 1) != rec
+
+
+def test_a_type_hint_keeps_the_fingerprint(package):
+    root, edit = package
+    before = _fingerprint(root, "ikgeo.constraints", "get_family")
+    edit(
+        "constraints.py", "def get_family(family) -> Family:", "def get_family(family: str | int | Family) -> 'Family':"
+    )
+    assert _fingerprint(root, "ikgeo.constraints", "get_family") == before
