@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from ikgeo import book, data
 from ikgeo.analysis import size_ablation as sa
@@ -167,7 +168,9 @@ def _samples(args) -> int:
     return 0
 
 
-def write_samples(robot: str, preset, samples_per_target: int = 10, seed: int = 0, progress: bool = False):
+def write_samples(
+    robot: str, preset, samples_per_target: int = 10, seed: int = 0, progress: bool = False
+) -> tuple[dict, Path]:
     """Measure the sample-error table of ``robot``'s checkpoint at ``preset`` and write it to
     ``results/<preset>/<robot>/samples.json``; returns the report and the path."""
 

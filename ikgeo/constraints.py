@@ -137,7 +137,9 @@ def _right_jacobian_inverse(r: np.ndarray) -> np.ndarray:
     return np.eye(3) + 0.5 * S + coef * (S @ S)
 
 
-def pose_errors(family, p: np.ndarray, R: np.ndarray, p_star: np.ndarray, R_star: np.ndarray):
+def pose_errors(
+    family, p: np.ndarray, R: np.ndarray, p_star: np.ndarray, R_star: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Position error (B,) mm over the axes ``family`` constrains and orientation error (B,) deg of flange poses
     p (B,3) m, R (B,3,3) against targets p_star (B,3) or (3,) m and R_star (B,3,3) or (3,3), one per pose or
     one for all.

@@ -89,7 +89,7 @@ class Dataset:
         """Configurations (m,n) of one target."""
         return self.q[self.target == target]
 
-    def constraint(self, target: int):
+    def constraint(self, target: int) -> Constraint:
         """The :class:`ikgeo.Constraint` of one target."""
         return Constraint(int(self.target_family[target]), self.target_p[target], self.target_R[target])
 

@@ -38,7 +38,7 @@ def _default_threads() -> int:
     return max(1, min(4, os.cpu_count() or 1))
 
 
-def eaik_solver(robot, locked: tuple[int, float] | None = None):
+def eaik_solver(robot, locked: tuple[int, float] | None = None) -> EAIK.Robot:
     """An EAIK solver of ``robot``'s chain (read from Pinocchio), optionally with one joint locked."""
     Rs, ps, R_ee, p_ee = robot._chain(np.zeros((1, robot.n)))
     H = np.stack([R[0][:, a] for R, a in zip(Rs, robot._axes)], axis=1)  # (3,n) joint axes at q = 0

@@ -82,7 +82,9 @@ def _wrap_into(q: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndar
     return w, (w >= lo) & (w <= hi)
 
 
-def solve_locked_q7(p: np.ndarray, R: np.ndarray, q7: np.ndarray, lower: np.ndarray, upper: np.ndarray):
+def solve_locked_q7(
+    p: np.ndarray, R: np.ndarray, q7: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Candidate branches of flange poses p (M,3), R (M,3,3) with q7 (M,) locked.
 
     Elbow (q4) and wrist (q6) roots outside [lower, upper] are pruned as they appear, so

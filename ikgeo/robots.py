@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ikgeo._checks import as_batch
-from ikgeo.ik import make_solver
+from ikgeo.ik import AnalyticIK, make_solver
 
 __all__ = ["ROBOTS", "PAPER_ROBOTS", "RobotSpec", "Robot", "load_robot", "register_robot", "load_plugins", "urdf_path"]
 
@@ -230,7 +230,7 @@ class Robot:
 
     # ------------------------------------------------------------------ IK
     @cached_property
-    def solver(self):
+    def solver(self) -> AnalyticIK:
         """The analytic IK solver of this arm (see :mod:`ikgeo.ik`)."""
         return make_solver(self)
 

@@ -89,7 +89,9 @@ def draw_streams(seed: int, family: str, draw: int, t: int, K: int) -> tuple[np.
     return samples, torch.Generator().manual_seed(int(state[0]) << 32 | int(state[1]))
 
 
-def select_samples(ev, family: str, targets: int, per_target: int, rng: np.random.Generator):
+def select_samples(
+    ev, family: str, targets: int, per_target: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
     """Up to ``targets`` held-out targets of ``family`` × ``per_target`` analytic solutions each.
 
     Returns target indices (T,), configurations (T,S,n) drawn uniformly without replacement

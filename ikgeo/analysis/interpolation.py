@@ -90,7 +90,9 @@ def decode_paths(tm, x: torch.Tensor, c: torch.Tensor, t_bar: int) -> torch.Tens
     return tm.normalizer.decode(decode_from(tm.denoiser, tm.schedule, x, c, t_bar))
 
 
-def directional_derivative(tm, x: torch.Tensor, v: torch.Tensor, c: torch.Tensor, t_bar: int):
+def directional_derivative(
+    tm, x: torch.Tensor, v: torch.Tensor, c: torch.Tensor, t_bar: int
+) -> tuple[torch.Tensor, torch.Tensor]:
     """(q, u): decoded q (B,n) and u = Dg_c(x) v (B,n), forward-mode (``torch.func.jvp``) through DDIM and
     atan2; q is bit-identical to :func:`decode_paths`."""
     constant = dataclasses.replace(tm, denoiser=constant_weight_copy(tm.denoiser))

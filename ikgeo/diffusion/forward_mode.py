@@ -75,7 +75,7 @@ def constant_weight_copy(net: nn.Module) -> nn.Module:
     return new
 
 
-def jvp_in_input(fn, x: torch.Tensor, v: torch.Tensor):
+def jvp_in_input(fn, x: torch.Tensor, v: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """(fn(x), D fn(x) · v) by ``torch.func.jvp`` under ``torch.no_grad()`` (see the module docstring)."""
     with torch.no_grad():
         return jvp(fn, (x,), (v,))

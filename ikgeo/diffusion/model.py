@@ -97,7 +97,7 @@ class Denoiser(nn.Module):
         return self.out(self.out_norm(h))
 
 
-def shared_rows(t: torch.Tensor, c: torch.Tensor):
+def shared_rows(t: torch.Tensor, c: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None:
     """The distinct rows of (t (B,) int, c (B,15)): (t_u (U',), c_u (U',15), index (B,)) with t_u[index] = t
     and c_u[index] = c, the U distinct rows padded by repeating the first to U' = max(U, ``MIN_SHARED_ROWS``);
     None when more than half the rows are distinct (nothing worth sharing)."""

@@ -7,6 +7,7 @@ import matplotlib.patches
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _log_axis, robot_colour, shades
@@ -15,7 +16,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["dataset_overview"]
 
 
-def dataset_overview(result: dict, flange_r: np.ndarray, flange_z: np.ndarray):
+def dataset_overview(result: dict, flange_r: np.ndarray, flange_z: np.ndarray) -> Figure:
     """The training data of one arm (``dataset.json`` of :mod:`ikgeo.analysis.data_study`): left, configurations
     per target for each family (median marker, min–max bar; training split dark, held-out light; the cap as a
     black tick); right, where the flange of the training configurations lies, a 2-D histogram over radius

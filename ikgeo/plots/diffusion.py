@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _metric_label, robot_colour, shades
@@ -12,7 +13,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["learning_curves", "START_LABELS", "sample_starts"]
 
 
-def learning_curves(result: dict, paper: dict):
+def learning_curves(result: dict, paper: dict) -> Figure:
     """Held-out sample error against training step (``eval.csv``), one line per family, shade by codimension;
     dotted verticals where a cosine cycle restarts; the paper's jointly-trained value as an open marker at the
     right edge (``paper``: family -> {pos_mm, orn_deg})."""
@@ -81,7 +82,7 @@ START_LABELS = {
 }
 
 
-def sample_starts(result: dict, paper: dict):
+def sample_starts(result: dict, paper: dict) -> Figure:
     """Median sample error with 95 % bootstrap CIs per family for the measurements of
     :mod:`ikgeo.analysis.model_study` (the kinds in ``START_LABELS``), beside the paper's jointly-trained value
     (black bar)."""

@@ -7,6 +7,7 @@ import matplotlib.patches
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _equal_scale, _log_axis, _panel_axes, robot_colour, shades
@@ -15,7 +16,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["interp_sweep", "interp_gap", "interp_paths", "se3_branch", "id_vs_interp"]
 
 
-def interp_sweep(result: dict):
+def interp_sweep(result: dict) -> Figure:
     """Figure fig:interp-noise-ablation: median straight-line error vs t̄, one curve per separation percentile."""
     robot = result["params"]["robot"]
     cols = shades(robot, len(result["params"]["percentiles"]))
@@ -37,7 +38,7 @@ def interp_sweep(result: dict):
     return fig
 
 
-def interp_gap(result: dict):
+def interp_gap(result: dict) -> Figure:
     """Figure fig:interp-gap-error: median error vs endpoint separation percentile (lin solid, slerp dashed)."""
     robot = result["params"]["robot"]
     col = robot_colour(robot)
@@ -57,7 +58,7 @@ def interp_gap(result: dict):
     return fig
 
 
-def interp_paths(result: dict):
+def interp_paths(result: dict) -> Figure:
     """Figure fig:interp-grid-all (one robot's row): end-effector positions along five decoded paths, at equal
     scale on the three axes."""
     robot = result["params"]["robot"]
@@ -80,7 +81,7 @@ def interp_paths(result: dict):
     return fig
 
 
-def se3_branch(result: dict, robot_obj):
+def se3_branch(result: dict, robot_obj) -> Figure:
     """Figure fig:interp-se3-branch: ρ(α) median with 2.5–97.5 band, and the widest pairs drawn as arms."""
     robot = result["params"]["robot"]
     col = robot_colour(robot)
@@ -107,7 +108,7 @@ def se3_branch(result: dict, robot_obj):
     return fig
 
 
-def id_vs_interp(id_result, interp_result, families=("plane", "position", "line+orientation", "se3")):
+def id_vs_interp(id_result, interp_result, families=("plane", "position", "line+orientation", "se3")) -> Figure | None:
     """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with the divergence
     line. ``id_result`` / ``interp_result``: one robot's results, or lists of several robots' (overlaid in their
     colours, as the paper draws both arms); None, and no figure, when ``id_result`` is None (no ID results)."""

@@ -7,6 +7,7 @@ import matplotlib.patches
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
@@ -16,7 +17,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["id_bars", "id_seed_spread", "score_spectra", "score_anatomy", "id_sweep"]
 
 
-def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10", "pca90")):
+def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10", "pca90")) -> Figure:
     """Figure fig:id_estimation for one robot: per-family medians with 95 % bootstrap CIs."""
     robot = result["params"]["robot"]
     fams = FAMILY_NAMES
@@ -61,7 +62,7 @@ def id_bars(result: dict, estimators=("score_svd_dagger", "score_svd", "mle_nn10
     return fig
 
 
-def id_seed_spread(result: dict, estimator: str = "score_svd_dagger"):
+def id_seed_spread(result: dict, estimator: str = "score_svd_dagger") -> Figure | None:
     """How the ID study's estimate moves when it is redrawn: per family, one disc per value the redraws'
     medians over targets took (area ∝ how many draws, count written beside it), the study's own draw as a cross
     and the analytic n − k as a grey bar (``families.<family>.seed_spread`` of ``intrinsic_dim.json``); None,
@@ -109,7 +110,7 @@ def id_seed_spread(result: dict, estimator: str = "score_svd_dagger"):
     return fig
 
 
-def score_spectra(result: dict):
+def score_spectra(result: dict) -> Figure:
     """Figure fig:id-score-spectra: mean ± sd singular spectrum per family with the three gap markers."""
     robot = result["params"]["robot"]
     col = robot_colour(robot)
@@ -136,7 +137,7 @@ def score_spectra(result: dict):
     return fig
 
 
-def score_anatomy(result: dict):
+def score_anatomy(result: dict) -> Figure:
     """The learned score's RMS strength along every analytic direction, per family: off-torus
     (grey), constraint rows (robot colour) and tangent (open), with the exact score's normal
     strength 1/√(1−ᾱ_t) dashed; below each family its contrast and share of exact samples."""
@@ -176,7 +177,7 @@ def score_anatomy(result: dict):
     return fig
 
 
-def id_sweep(result: dict, which: str):
+def id_sweep(result: dict, which: str) -> Figure:
     """Figures fig:id-noise-sensitivity (which='t') and fig:id-k-sensitivity (which='K')."""
     robot = result["params"]["robot"]
     col = robot_colour(robot)

@@ -7,6 +7,7 @@ import matplotlib.patches
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES
 from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _metric_label
@@ -15,7 +16,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["size_sweep"]
 
 
-def size_sweep(result: dict):
+def size_sweep(result: dict) -> Figure:
     """Figure fig:size-sweep (one robot's row): per-family error against N, shade by codimension, SE(3) dashed."""
     robot = result["params"]["robot"]
     fams = result["families"]

@@ -7,6 +7,7 @@ import matplotlib.patches
 import matplotlib.pyplot as plt
 import matplotlib.ticker
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo._checks import check_choice
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
@@ -16,7 +17,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["paper_ratios", "overview"]
 
 
-def paper_ratios(rows: list[dict], factor: float = 2.0):
+def paper_ratios(rows: list[dict], factor: float = 2.0) -> Figure | None:
     """This run's median error ÷ the paper's (log axis) for every family and metric the paper reports, one panel
     per section ("samples", "interpolation"), one marker colour per robot, the band ≤ ``factor`` shaded
     (``rows``: :func:`ikgeo.analysis.scorecard.error_ratios`); None when ``rows`` is empty (nothing to draw)."""
@@ -66,7 +67,7 @@ def paper_ratios(rows: list[dict], factor: float = 2.0):
     return fig
 
 
-def overview(id_results: list, interp_result: dict, family: str = "line"):
+def overview(id_results: list, interp_result: dict, family: str = "line") -> Figure | None:
     """This project's stand-in for the paper's Figure ``fig:infographic``, drawn from results files: (a) Score-SVD†
     (filled, with 95 % CIs) and local MLE at NN = 10 (open) against the analytic n − k on every condition of each
     robot in ``id_results`` (``intrinsic_dim.json`` dicts); (b) the mean score spectrum of ``family`` for each of

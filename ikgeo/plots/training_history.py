@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _ratio_band
@@ -12,7 +13,7 @@ from ikgeo.robots import ROBOTS
 __all__ = ["training_history", "width_probe"]
 
 
-def training_history(result: dict, factor: float = 2.0):
+def training_history(result: dict, factor: float = 2.0) -> Figure:
     """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
     linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
     shaded; the errors still above it at the last step drawn solid with their fitted line dashed up to the step
@@ -99,7 +100,7 @@ def _probe_steps(ax, xs, steps):
         )
 
 
-def width_probe(probe: dict, factor: float = 2.0):
+def width_probe(probe: dict, factor: float = 2.0) -> Figure:
     """The preset's run against the wider probe (``probe``: ``width_probe.json``) over training work (parameters ×
     steps): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
     run's checkpoints (labelled with their steps; the errors above ``factor`` at its last step drawn dark), the probe's

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ikgeo.analysis.scorecard import FACTOR
+from ikgeo.config import Preset, WidthProbe
 from ikgeo.constraints import FAMILIES
 from ikgeo.paths import model_dir, read_results, run_dir
 from ikgeo.presets import WIDTH_PROBES, get_preset
@@ -37,7 +38,7 @@ __all__ = [
 PROBE_SCRIPT = "python models/probes/width/probe.py"
 
 
-def probe_settings(preset):
+def probe_settings(preset: Preset) -> WidthProbe:
     """The :class:`ikgeo.config.WidthProbe` of the resolved ``preset``; ValueError naming the presets that have one."""
     if preset.name not in WIDTH_PROBES:
         raise ValueError(f"preset must be one with a width probe: {sorted(WIDTH_PROBES)}, got {preset.name!r}")
