@@ -13,6 +13,11 @@ from ikgeo.robots import ROBOTS
 __all__ = ["training_history", "width_probe"]
 
 
+def _floats(values: list) -> np.ndarray:
+    """A JSON list of numbers and nulls as a float array, NaN for null."""
+    return np.array([np.nan if v is None else v for v in values], dtype=float)
+
+
 def training_history(result: dict, factor: float = 2.0) -> Figure:
     """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
     linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
@@ -30,7 +35,7 @@ def training_history(result: dict, factor: float = 2.0) -> Figure:
         top, low = factor * 1.5, 1.0
         for row in (x for x in result["ratios"] if x["section"] == section):
             fam, metric = row["family"], row["metric"]
-            r = np.array([np.nan if v is None else v for v in row["ratio"]], dtype=float)
+            r = _floats(row["ratio"])
             top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
             miss = missing.get((section, fam, metric))
             colour = cols[fam]
@@ -118,8 +123,8 @@ def width_probe(probe: dict, factor: float = 2.0) -> Figure:
         top, low = factor * 1.5, 1.0
         for row in (x for x in probe["ratios"] if x["section"] == section):
             fam, metric = row["family"], row["metric"]
-            r = np.array([np.nan if v is None else v for v in row["base"]], dtype=float)
-            q = np.array([np.nan if v is None else v for v in row["probe"]], dtype=float)
+            r = _floats(row["base"])
+            q = _floats(row["probe"])
             top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
             miss = r[-1] > factor
             colour = cols[fam]
