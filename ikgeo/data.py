@@ -32,6 +32,10 @@ solution set.
 
 from __future__ import annotations
 
+import hashlib
+import json
+import warnings
+import zipfile
 import zlib
 from dataclasses import dataclass
 from importlib.metadata import version
@@ -392,8 +396,6 @@ def dataset_key(robot: str, preset, split: str, seed: int) -> str:
 
 
 def _sha256(a: np.ndarray) -> str:
-    import hashlib
-
     return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
 
 
@@ -405,7 +407,7 @@ def build(
     ``split``: 'train' (capped per-target sets) or 'eval' (held-out targets, complete
     solution sets). ``seed`` defaults to the preset's. Cached under
     :func:`cache_dir`/datasets by a key of every input; a cached file is reused only when
-    every input matches.
+    every input matches and its arrays match the sha256 its manifest recorded (a damaged file is rebuilt).
     """
     robot = load_robot(robot) if isinstance(robot, str) or robot is None else robot
     preset = get_preset(preset)
@@ -418,15 +420,36 @@ def build(
     root = cache_dir() / "datasets"
     stem = f"{robot.name}-{split}-{key}"  # presets with the same data part share the file
     npz, manifest = root / f"{stem}.npz", root / f"{stem}.json"
-    if use_cache and npz.exists() and manifest.exists():
-        return _load(npz, robot.name, split)
+    cached = _load_verified(npz, manifest, robot.name, split) if use_cache else None
+    if cached is not None:
+        return cached
     writable_dir(root)
     # one builder per file: a second process asking for the same dataset (two test workers, two runs) waits
     # for the first and then reads its file instead of generating it again
     with FileLock(writable_dir(cache_dir() / "locks") / f"{stem}.lock"):
-        if use_cache and npz.exists() and manifest.exists():
-            return _load(npz, robot.name, split)
+        cached = _load_verified(npz, manifest, robot.name, split) if use_cache else None
+        if cached is not None:
+            return cached
         return _generate_and_write(robot, preset, split, seed, key, npz, manifest, progress)
+
+
+def _load_verified(npz: Path, manifest: Path, robot: str, split: str) -> Dataset | None:
+    """The cached dataset when both files exist and every array's sha256 is the one its manifest recorded; None
+    (with a one-line warning when a file is there but damaged) when it must be built again."""
+    if not (npz.exists() and manifest.exists()):
+        return None
+    try:
+        recorded = json.loads(manifest.read_text())["sha256"]
+        ds = _load(npz, robot, split)
+        damaged = [k for k in Dataset.ARRAYS if _sha256(getattr(ds, k)) != recorded.get(k)]
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as e:
+        damaged = [f"unreadable ({type(e).__name__})"]
+    if damaged:
+        warnings.warn(
+            f"cached dataset {npz.name} does not match its manifest ({', '.join(damaged)}); rebuilding it", stacklevel=3
+        )
+        return None
+    return ds
 
 
 def _load(npz: Path, robot: str, split: str) -> Dataset:

@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -206,3 +207,31 @@ def test_cli_data_writes_report(cache, tmp_path, monkeypatch, capsys):
     report = json.loads((tmp_path / "results" / "smoke" / "ur5" / "dataset.json").read_text())
     assert set(report["families"]) == set(ikgeo.FAMILY_NAMES)
     assert "paper total" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "replace"])
+def test_a_damaged_cached_dataset_is_detected_and_rebuilt(cache, damage):
+    """A cached array file cut short, with one bit flipped (the zip's CRC catches it) or rewritten as a valid file
+    with one value changed (only the manifest's sha256 catches it) is not used: the load says so in one warning
+    and builds the dataset again, identical to the first build."""
+    first = data.build("ur5", "smoke", "eval", progress=False)
+    (npz,) = (cache / "datasets").glob("ur5-eval-*.npz")
+    raw = bytearray(npz.read_bytes())
+    if damage == "truncate":
+        raw = raw[: len(raw) // 2]
+    elif damage == "flip":  # one bit of the stored q array's data (uncompressed npz: the array bytes sit inside)
+        offset = bytes(raw).index(np.ascontiguousarray(first.q).tobytes()[:64]) + 8
+        raw[offset] ^= 0x10
+    if damage == "replace":
+        arrays = {k: getattr(first, k).copy() for k in data.Dataset.ARRAYS}
+        arrays["q"][0, 0] += 1e-9
+        np.savez(npz, **arrays)
+    else:
+        npz.write_bytes(bytes(raw))
+    with pytest.warns(UserWarning, match="does not match its manifest"):
+        again = data.build("ur5", "smoke", "eval", progress=False)
+    for k in data.Dataset.ARRAYS:
+        np.testing.assert_array_equal(getattr(again, k), getattr(first, k))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the rebuilt file is sound: read back without a warning
+        data.build("ur5", "smoke", "eval", progress=False)
