@@ -155,7 +155,7 @@ def _execute_into(section: str, robot: str | None, preset: str, parameters: dict
             )
             _sanitize(path, robot)
 
-        atomic_write(out, execute)
+        atomic_write(out, execute, suffix=".tmp.ipynb")  # papermill warns about any other extension
     return out
 
 

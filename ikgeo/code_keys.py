@@ -233,6 +233,8 @@ class PackageIndex:
         mod = self.modules.get(module)
         if mod is None:
             return []
+        if qualname.startswith("__create_fn__"):  # a dataclass's generated method whose class is not known
+            return sorted(self.fingerprint(module, q, header=True) for q in self.dataclasses(module))
         parts = qualname.split(".")
         cut = next((i for i, p in enumerate(parts) if p.startswith("<")), len(parts))
         parts = parts[:cut]
@@ -259,6 +261,14 @@ class PackageIndex:
                 out.append(self.fingerprint(module, owner, header=True))
             owner = owner.rpartition(".")[0]
         return out
+
+    def dataclasses(self, module: str) -> list[str]:
+        """The qualified names of ``module``'s classes decorated with ``dataclass``."""
+        return [
+            q
+            for q, node in self.modules[module].defs.items()
+            if isinstance(node, ast.ClassDef) and any("dataclass" in ast.unparse(d) for d in node.decorator_list)
+        ]
 
     def all_fingerprints(self) -> set[str]:
         """Every definition's fingerprint, class headers included."""
@@ -316,12 +326,16 @@ class CodeTrace:
     def __init__(self, package: str = PACKAGE):
         self.package = package
         self._seen: dict = {}
+        self._generated: set[tuple[str, str, int]] = set()
         self.executed: set[tuple[str, str, int]] = set()
 
     def _trace(self, frame, event, arg):
         if event == "call":
             code = frame.f_code
-            if code not in self._seen:
+            if code.co_qualname.startswith("__create_fn__"):  # a dataclass's generated method: name its class
+                owner = type(frame.f_locals.get("self", None))
+                self._generated.add((owner.__module__, f"{owner.__qualname__}.{code.co_name}", code.co_firstlineno))
+            elif code not in self._seen:
                 self._seen[code] = frame.f_globals.get("__name__", "")
         return self._previous(frame, event, arg) if self._previous is not None else None
 
@@ -336,9 +350,10 @@ class CodeTrace:
         sys.settrace(self._previous)
         threading.settrace(self._previous_thread)
         own = __name__
-        for code, module in self._seen.items():
+        ours = [(module, code.co_qualname, code.co_firstlineno) for code, module in self._seen.items()]
+        for module, qualname, line in (*ours, *self._generated):
             if (module == self.package or module.startswith(self.package + ".")) and module != own:
-                self.executed.add((module, code.co_qualname, code.co_firstlineno))
+                self.executed.add((module, qualname, line))
 
     def fingerprints(self, index: PackageIndex | None = None) -> list[str]:
         """Sorted fingerprints of what ran (:func:`fingerprint_of`)."""

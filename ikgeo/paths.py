@@ -74,12 +74,13 @@ def writable_dir(path: Path, variable: str = "IKGEO_CACHE") -> Path:
     return path
 
 
-def atomic_write(path: Path, write: Callable[[Path], object]) -> Path:
-    """Call ``write(tmp)`` on a temporary path beside ``path`` (unique per process and call), then rename it onto
-    ``path``; on any failure the temporary is removed and ``path`` is left as it was."""
+def atomic_write(path: Path, write: Callable[[Path], object], suffix: str = ".tmp") -> Path:
+    """Call ``write(tmp)`` on a temporary path beside ``path`` (unique per process and call, ending in ``suffix``
+    for writers that look at the extension), then rename it onto ``path``; on any failure the temporary is removed
+    and ``path`` is left as it was."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=suffix)
     os.close(fd)
     try:
         write(Path(tmp))
