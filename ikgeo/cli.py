@@ -4,31 +4,24 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from ikgeo import book, data
-from ikgeo.analysis import size_ablation as sa
-from ikgeo.analysis.data_study import summarize
-from ikgeo.analysis.training_history import run_history_study
-from ikgeo.constraints import FAMILIES, FAMILY_NAMES, Constraint
-from ikgeo.diffusion import load_model
-from ikgeo.diffusion.evaluate import samples_report
-from ikgeo.diffusion.train import train
-from ikgeo.paths import results_dir, write_json
-from ikgeo.presets import PRESETS, get_preset
-from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
-
-
-def _robot_names() -> list[str]:
-    """Every registered arm: the paper's two and any added by the modules in ``IKGEO_PLUGINS``."""
-    return list(ROBOTS)
-
+from ikgeo import book
+from ikgeo.commands import (
+    CommandError,
+    ablation_command,
+    book_command,
+    data_command,
+    families_command,
+    history_command,
+    robot_names,
+    run_command,
+    samples_command,
+    train_command,
+)
+from ikgeo.constraints import FAMILY_NAMES
+from ikgeo.presets import PRESETS
 
 PRESET_HELP = "smoke: seconds, for tests; cpu: the default, the rendered book; paper: the paper's sizes (a GPU)"
-
-
-class CommandError(Exception):
-    """A mistake in a command's arguments that argparse cannot see (malformed JSON, conflicting values)."""
 
 
 def _integer_at_least(low: int, what: str):
@@ -53,9 +46,9 @@ _positive_int = _integer_at_least(1, "positive")
 def _add_robot(p: argparse.ArgumentParser, allow_all: bool = True, help: str = "which robot") -> None:
     """``--robot``, one of the registered arms (or ``all``, the default, where ``allow_all``)."""
     if allow_all:
-        p.add_argument("--robot", choices=[*_robot_names(), "all"], default="all", help=f"{help} (default: all)")
+        p.add_argument("--robot", choices=[*robot_names(), "all"], default="all", help=f"{help} (default: all)")
     else:
-        p.add_argument("--robot", choices=_robot_names(), required=True, help=help)
+        p.add_argument("--robot", choices=robot_names(), required=True, help=help)
 
 
 def _add_preset(p: argparse.ArgumentParser, help: str = PRESET_HELP, choices=None) -> None:
@@ -66,193 +59,6 @@ def _add_preset(p: argparse.ArgumentParser, help: str = PRESET_HELP, choices=Non
 def _add_seed(p: argparse.ArgumentParser, default: int | None, help: str) -> None:
     """``--seed``, a non-negative integer."""
     p.add_argument("--seed", type=_seed, default=default, help=help)
-
-
-def _robots(choice: str) -> list[str]:
-    """The arms a ``--robot`` value names: one, or every registered one for ``all``."""
-    return _robot_names() if choice == "all" else [choice]
-
-
-def _families(args) -> int:
-    """Print the seven families with their selection vectors and intrinsic dimensions."""
-    import numpy as np
-
-    robots = [load_robot(name) for name in (ROBOTS if args.robot == "all" else [args.robot])]
-    rng = np.random.default_rng(args.seed)
-    head = f"{'family':<20} {'m':<9} {'k':>2}" + "".join(f" {('ID ' + r.spec.label):>10}" for r in robots)
-    print(head)
-    print("-" * len(head))
-    samples = {r.name: r.random_configurations(10, rng) for r in robots}
-    for name, fam in FAMILIES.items():
-        row = f"{name:<20} {''.join(map(str, fam.m[:3]))}|{''.join(map(str, fam.m[3:])):<5} {fam.k:>2}"
-        for r in robots:
-            q = samples[r.name]
-            p, R = r.fk(q)
-            ranks = [
-                np.linalg.matrix_rank(Constraint(name, p[i], R[i]).jacobian(r, q[i]), tol=1e-6) for i in range(len(q))
-            ]
-            row += f" {r.n - int(np.median(ranks)):>10}"
-        print(row)
-    print("\nID = n − rank Dh_c, computed at on-manifold configurations (median of 10).")
-    return 0
-
-
-def _data(args) -> int:
-    """Build (or load from cache) the datasets and write results/<preset>/<robot>/dataset.json."""
-    preset = get_preset(args.preset)
-    robots = _robots(args.robot)
-    splits = list(data.SPLITS) if args.split == "all" else [args.split]
-    seed = preset.seed if args.seed is None else args.seed
-    for robot in robots:
-        built = {s: data.build(robot, preset, s, args.seed, progress=not args.quiet) for s in splits}
-        report = summarize(robot, preset, built, seed)
-        fams = report["families"]
-        with_paper = "paper_total" in fams[FAMILY_NAMES[0]]
-        print(f"\n{robot} @ {preset.name}: configurations per family")
-        head = f"{'family':<20}" + "".join(f" {s + ' targets':>14} {s + ' configs':>14}" for s in splits)
-        head += f" {'paper total':>12} {'ratio':>7}" if with_paper else ""
-        print(head)
-        for name in FAMILY_NAMES:
-            entry = fams[name]
-            row = f"{name:<20}" + "".join(
-                f" {entry[s]['targets']:>14,} {entry[s]['configurations']:>14,}" for s in splits
-            )
-            if with_paper:
-                row += f" {entry['paper_total']:>12,} {entry['ratio_to_paper']:>7.2f}"
-            print(row)
-        out = results_dir(preset.name, robot) / "dataset.json"
-        write_json(out, report, indent=2)
-        print(f"written {out}")
-    return 0
-
-
-def _train(args) -> int:
-    """Train the denoiser of one robot (resumable)."""
-    import torch
-
-    if args.threads:
-        torch.set_num_threads(args.threads)
-    run = train(
-        args.robot,
-        args.preset,
-        resume=args.resume,
-        device=args.device,
-        steps=args.steps,
-        progress=not args.quiet,
-        bf16=args.bf16,
-    )
-    print(f"checkpoint: {run / 'ema.pt'}")
-    return 0
-
-
-def _samples(args) -> int:
-    """Sample-error table of a trained model beside the paper's jointly-trained column."""
-    robots = _robots(args.robot)
-    preset = get_preset(args.preset)
-    for name in robots:
-        report, out = write_samples(name, preset, args.samples, args.seed, progress=not args.quiet)
-        print(
-            f"\n{name} @ {preset.name} (step {report['checkpoint_step']}): median constraint error of DDIM samples "
-            "on held-out targets"
-        )
-        print(f"{'family':<20} {'pos mm':>8} {'paper':>7} {'orn deg':>8} {'paper':>7}")
-        fmt = lambda v: f"{v:.1f}" if v is not None else "–"  # noqa: E731
-        for fam in FAMILY_NAMES:
-            r = report["families"][fam]
-            rows = ", ".join(f"{k} {v:.2f}" for k, v in r["rows"].items())
-            print(
-                f"{fam:<20} {fmt(r['pos_mm']):>8} {fmt(r['paper_pos_mm']):>7} {fmt(r['orn_deg']):>8} "
-                f"{fmt(r['paper_orn_deg']):>7}   per row: {rows}"
-            )
-        print(f"written {out}")
-    return 0
-
-
-def write_samples(
-    robot: str, preset, samples_per_target: int = 10, seed: int = 0, progress: bool = False
-) -> tuple[dict, Path]:
-    """Measure the sample-error table of ``robot``'s checkpoint at ``preset`` and write it to
-    ``results/<preset>/<robot>/samples.json``; returns the report and the path."""
-
-    preset = get_preset(preset)
-    report = samples_report(
-        load_model(robot, preset),
-        load_robot(robot),
-        preset,
-        samples_per_target=samples_per_target,
-        seed=seed,
-        progress=progress,
-    )
-    out = results_dir(preset.name, robot) / "samples.json"
-    write_json(out, report, indent=2)
-    return report, out
-
-
-def _history(args) -> int:
-    """Measure every committed checkpoint of the preset's run and write training_history.json per robot."""
-    for name in _robots(args.robot):
-        res = run_history_study(
-            name, args.preset, seed=args.seed, reuse_results=not args.recompute, progress=not args.quiet
-        )
-        held = [sum(bool(v["holds"]) for v in vs) for vs in res["verdicts"]]
-        print(
-            f"{name}: claims holding at steps "
-            + ", ".join(f"{s:,}" for s in res["params"]["steps"])
-            + ": "
-            + " → ".join(f"{h}/{len(vs)}" for h, vs in zip(held, res["verdicts"]))
-        )
-        print(f"written {results_dir(args.preset, name) / 'training_history.json'}")
-    return 0
-
-
-def _ablation(args) -> int:
-    """Run the training-set-size sweep (cached cells) and write size_ablation.json per robot."""
-    import json
-    import time
-
-    robots = _robots(args.robot)
-    families = FAMILY_NAMES if args.family == "all" else [args.family]
-    todo = sa.cells(robots, args.preset, families, args.sizes)
-    try:
-        slurm = json.loads(args.slurm_params) if args.slurm_params else None
-    except json.JSONDecodeError as e:
-        raise CommandError(f"--slurm-params must be a JSON object, e.g. '{{\"timeout_min\": 60}}' ({e})") from None
-    if slurm is not None and not isinstance(slurm, dict):
-        raise CommandError(f"--slurm-params must be a JSON object, got {args.slurm_params!r}")
-    t0 = time.perf_counter()
-    sa.run_sweep(
-        todo,
-        executor=args.executor,
-        jobs=args.jobs,
-        progress=not args.quiet,
-        slurm_params=slurm,
-        slurm_folder=args.slurm_folder,
-    )
-    print(f"{len(todo)} cells finished in {time.perf_counter() - t0:.0f} s (cells already cached count as 0)")
-    if args.family == "all" and not args.sizes:
-        for r in robots:
-            sa.collect(r, args.preset)
-            print(f"written {results_dir(args.preset, r) / 'size_ablation.json'}")
-    return 0
-
-
-def _run(args) -> int:
-    """Execute the notebooks with papermill into book/ and build the book."""
-    robots = None if args.robot == "all" else [args.robot]
-    if args.retrain:
-        for robot in robots or list(PAPER_ROBOTS):
-            run_dir = train(robot, args.preset, resume=True, device=args.device, progress=True)
-            print(f"trained {run_dir / 'ema.pt'}")
-            # the summary and the training history read samples.json of the new checkpoint
-            print(f"written {write_samples(robot, args.preset, progress=True)[1]}")
-    if not args.build_only:
-        book.execute(args.only, robots, args.preset, jobs=args.jobs)  # prints each page and its wall time
-    return 0 if args.no_build else book.build()
-
-
-def _book(args) -> int:
-    """Build the book from the executed notebooks already in book/."""
-    return book.build()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -270,7 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_robot(fam, help="robot to compute intrinsic dimensions for")
     _add_seed(fam, 0, "seed of the random on-manifold configurations (default: 0)")
-    fam.set_defaults(func=_families)
+    fam.set_defaults(func=families_command)
     dat = sub.add_parser(
         "data",
         help="generate the training / evaluation datasets (cached)",
@@ -290,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_seed(dat, None, "random seed (default: the preset's)")
     dat.add_argument("--quiet", action="store_true", help="no progress bars")
-    dat.set_defaults(func=_data)
+    dat.set_defaults(func=data_command)
     tr = sub.add_parser(
         "train",
         help="train the diffusion model of one robot (resumable)",
@@ -312,7 +118,7 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--threads", type=_positive_int, default=None, help="torch CPU threads (default: torch's)")
     tr.add_argument("--bf16", action="store_true", help="bf16 autocast (GPU only)")
     tr.add_argument("--quiet", action="store_true", help="no progress bar")
-    tr.set_defaults(func=_train)
+    tr.set_defaults(func=train_command)
     sm = sub.add_parser(
         "samples",
         help="median constraint errors of DDIM samples on held-out targets",
@@ -326,7 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     sm.add_argument("--samples", type=_positive_int, default=10, help="samples per held-out target (default 10)")
     _add_seed(sm, 0, "sampling seed (default 0)")
     sm.add_argument("--quiet", action="store_true", help="no progress bars")
-    sm.set_defaults(func=_samples)
+    sm.set_defaults(func=samples_command)
     hi = sub.add_parser(
         "history",
         help="measure every committed checkpoint of a run (what more training buys)",
@@ -348,7 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="also recompute the final checkpoint instead of reading the results pages' files",
     )
     hi.add_argument("--quiet", action="store_true", help="no progress bar")
-    hi.set_defaults(func=_history)
+    hi.set_defaults(func=history_command)
     ab = sub.add_parser(
         "ablation",
         help="training-set-size ablation: per-family models against N (cached, resumable)",
@@ -385,7 +191,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ab.add_argument("--slurm-folder", default="slurm_logs", help="submitit log folder (default slurm_logs)")
     ab.add_argument("--quiet", action="store_true", help="no progress bar")
-    ab.set_defaults(func=_ablation)
+    ab.set_defaults(func=ablation_command)
     run = sub.add_parser(
         "run",
         help="execute the book's notebooks (papermill) and build the book",
@@ -422,14 +228,14 @@ def build_parser() -> argparse.ArgumentParser:
     steps = run.add_mutually_exclusive_group()
     steps.add_argument("--no-build", action="store_true", help="execute the notebooks but do not build the book")
     steps.add_argument("--build-only", action="store_true", help="build from the notebooks already in book/")
-    run.set_defaults(func=_run)
+    run.set_defaults(func=run_command)
     book_cmd = sub.add_parser(
         "book",
         help="build the Jupyter Book into _build/html",
         description="Build the book with `jupyter-book build . -W` (a warning fails the build) "
         "from the executed notebooks already in book/.",
     )
-    book_cmd.set_defaults(func=_book)
+    book_cmd.set_defaults(func=book_command)
     return parser
 
 

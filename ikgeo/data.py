@@ -43,17 +43,21 @@ from pathlib import Path
 
 import numpy as np
 from filelock import FileLock
-from scipy.spatial import cKDTree
-from scipy.spatial.transform import Rotation
 from tqdm.auto import tqdm
 
 from ikgeo._checks import check_choice
 from ikgeo.constraints import FAMILY_NAMES, Constraint, encode_conditions, get_family
+from ikgeo.dedup import cap_per_target, dedup_greedy
 from ikgeo.paths import atomic_write, cache_dir, writable_dir, write_json
 from ikgeo.presets import content_hash, get_preset
 from ikgeo.robots import PAPER_ROBOTS, load_robot
+from ikgeo.targets import (
+    RANDOM_QUERY_FAMILIES,
+    sample_queries,
+    sample_targets,
+)
 
-__all__ = ["Dataset", "build", "SPLITS", "DATA_VERSION", "sample_shell", "dedup_greedy", "queries_per_round"]
+__all__ = ["DATA_VERSION", "SPLITS", "Dataset", "build", "dataset_key"]
 
 SPLITS = ("train", "eval")
 DATA_VERSION = 4  # bump when the generating code changes what it produces
@@ -102,181 +106,6 @@ class Dataset:
         return np.flatnonzero(self.target_family == FAMILY_NAMES.index(get_family(family).name))
 
 
-# ---------------------------------------------------------------------------- sampling
-def sample_shell(rng: np.random.Generator, count: int, workspace) -> np.ndarray:
-    """Positions (count,3) m uniform in the cylindrical shell r∈[r_min,r_max], z∈[z_min,z_max]."""
-    r_min, r_max, z_min, z_max = workspace
-    r = np.sqrt(rng.uniform(r_min**2, r_max**2, count))
-    th = rng.uniform(-np.pi, np.pi, count)
-    return np.stack([r * np.cos(th), r * np.sin(th), rng.uniform(z_min, z_max, count)], axis=1)
-
-
-def in_shell(p: np.ndarray, workspace) -> np.ndarray:
-    """Mask (B,) of positions (B,3) inside the shell."""
-    r_min, r_max, z_min, z_max = workspace
-    r = np.hypot(p[:, 0], p[:, 1])
-    return (r >= r_min) & (r <= r_max) & (p[:, 2] >= z_min) & (p[:, 2] <= z_max)
-
-
-def random_orientations(robot, rng: np.random.Generator, count: int) -> np.ndarray:
-    """Orientations R(q_rand) (count,3,3) of uniform in-limit configurations."""
-    return robot.fk(robot.random_configurations(count, rng))[1]
-
-
-def seed_poses(robot, rng: np.random.Generator, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Poses f(q_seed) (count,3), (count,3,3) of in-limit configurations whose flange is in the shell."""
-    ps, Rs, have = [], [], 0
-    while have < count:
-        p, R = robot.fk(robot.random_configurations(2 * (count - have) + 16, rng))
-        ok = in_shell(p, robot.spec.workspace)
-        ps.append(p[ok])
-        Rs.append(R[ok])
-        have += int(ok.sum())
-    return np.concatenate(ps)[:count], np.concatenate(Rs)[:count]
-
-
-def _line_x(rng, y: np.ndarray, count: int, workspace) -> np.ndarray:
-    """p_x (T,count) uniform on the part of the line {y, z fixed} inside the annulus."""
-    r_min, r_max = workspace[:2]
-    lo = np.sqrt(np.maximum(r_min**2 - y**2, 0.0))[:, None]
-    hi = np.sqrt(np.maximum(r_max**2 - y**2, 0.0))[:, None]
-    mag = rng.uniform(size=(len(y), count)) * (hi - lo) + lo
-    return mag * rng.choice([-1.0, 1.0], size=(len(y), count))
-
-
-RANDOM_QUERY_FAMILIES = ("plane", "line", "position", "plane+orientation")  # queried in rounds until the cap binds
-
-
-def _sample_targets(robot, family: str, rng, count: int, heights: np.ndarray | None = None):
-    """Targets of ``family``: p* (T,3), R* (T,3,3) and the seed / sampled point (T,3) queries start from.
-
-    Plane heights are ``heights`` (T,) when given (the training grid), else uniform.
-    """
-    ws = robot.spec.workspace
-    z_min, z_max = ws[2:]
-    eye = np.broadcast_to(np.eye(3), (count, 3, 3)).copy()
-    if family == "plane":
-        z = heights if heights is not None else rng.uniform(z_min, z_max, count)
-        point = np.stack([np.zeros(count), np.zeros(count), z], axis=1)
-        return point, eye, point
-    if family == "line":
-        point = sample_shell(rng, count, ws)
-        return point * np.array([0.0, 1.0, 1.0]), eye, point
-    if family == "position":
-        point = sample_shell(rng, count, ws)
-        return point, eye, point
-    point, R = seed_poses(robot, rng, count)
-    keep = {"orientation": (0, 0, 0), "plane+orientation": (0, 0, 1), "line+orientation": (0, 1, 1), "se3": (1, 1, 1)}[
-        family
-    ]
-    return point * np.array(keep, dtype=float), R, point
-
-
-def queries_per_round(family: str, data) -> int | str:
-    """IK queries issued per target and round of ``family`` under DataPreset ``data``: its ``queries`` for the
-    random-query families, "grid" for the two whose queries are a fixed grid (Orientation, Line+Orientation),
-    1 for SE(3) (the target pose itself)."""
-    if family in ("orientation", "line+orientation"):
-        return "grid"
-    return 1 if family == "se3" else data.sampling(family).queries
-
-
-def _sample_queries(robot, family: str, data, rng, tp, tR, point, rows: np.ndarray, nq: int):
-    """Full-pose IK queries for the targets ``rows``: p (Q,3), R (Q,3,3), owning target (Q,).
-
-    Random-query families draw ``nq`` per target; the grid families (orientation,
-    line+orientation) and se3 ignore ``nq``. Queries outside the shell are dropped.
-    """
-    ws = robot.spec.workspace
-    r_max = ws[1]
-    T = len(rows)
-    tp, tR, point = tp[rows], tR[rows], point[rows]
-    if family in ("plane", "plane+orientation"):
-        qp = sample_shell(rng, T * nq, ws)
-        qp[:, 2] = np.repeat(point[:, 2], nq)
-    elif family == "line":
-        x = _line_x(rng, point[:, 1], nq, ws)
-        qp = np.stack([x.ravel(), np.repeat(point[:, 1], nq), np.repeat(point[:, 2], nq)], axis=1)
-    elif family == "position":
-        qp = np.repeat(point, nq, axis=0)
-    elif family == "orientation":
-        g = np.linspace(-data.ball_radius, data.ball_radius, data.ball_points_per_axis)
-        grid = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
-        grid = grid[np.linalg.norm(grid, axis=1) <= data.ball_radius + 1e-12]
-        nq = len(grid)
-        qp = (point[:, None, :] + grid[None]).reshape(-1, 3)
-        qR = np.repeat(tR, nq, axis=0)
-    elif family == "line+orientation":
-        nx, npsi = data.line_orientation_grid
-        nq = nx * npsi
-        xmax = np.sqrt(np.maximum(r_max**2 - point[:, 1] ** 2, 0.0))
-        x = np.linspace(-1.0, 1.0, nx)[None, :] * xmax[:, None]  # points inside r_min are dropped below
-        psi = np.linspace(0.0, 2 * np.pi, npsi, endpoint=False)
-        Rz = Rotation.from_euler("z", psi[:, None]).as_matrix()  # (npsi,3,3)
-        shape = (T, nx, npsi)
-        qp = np.stack(
-            [
-                np.broadcast_to(x[:, :, None], shape),
-                np.broadcast_to(point[:, 1, None, None], shape),
-                np.broadcast_to(point[:, 2, None, None], shape),
-            ],
-            axis=-1,
-        ).reshape(-1, 3)
-        qR = np.broadcast_to((tR[:, None] @ Rz[None])[:, None], shape + (3, 3)).reshape(-1, 3, 3)
-    else:  # se3
-        nq = 1
-        qp, qR = point.copy(), tR.copy()
-    if family in ("plane", "line", "position"):
-        qR = random_orientations(robot, rng, T * nq)
-    elif family == "plane+orientation":
-        qR = np.repeat(tR, nq, axis=0)
-    owner = np.repeat(rows, nq)
-    keep = in_shell(qp, ws)
-    return qp[keep], qR[keep], owner[keep]
-
-
-def dedup_greedy(q: np.ndarray, group: np.ndarray, tol: float) -> np.ndarray:
-    """Mask (N,) of rows kept by greedy near-duplicate removal within each group.
-
-    Rows are visited in order; a row is kept iff its ℓ2 distance to every kept earlier row
-    of the same group exceeds ``tol``. One KD-tree over all groups (the group index is an
-    extra coordinate, spaced far beyond ``tol``) finds each row's nearest other row; only
-    the few rows that have one within ``tol`` can remove or be removed, and their close
-    pairs are then listed exactly (a nearest-neighbour query prunes far better than a pair
-    search over all rows: 2.2× faster on a Franka Line+Orientation chunk, benchmarks/bench_data.py).
-    """
-    if len(q) == 0:
-        return np.zeros(0, bool)
-    pts = np.concatenate([q, (group.astype(float) * (10.0 * tol + 100.0))[:, None]], axis=1)
-    nearest, _ = cKDTree(pts).query(pts, k=2, distance_upper_bound=np.nextafter(tol, np.inf))
-    close = np.flatnonzero(nearest[:, 1] <= tol)  # sorted, so pairs stay (earlier, later)
-    pairs = close[cKDTree(pts[close]).query_pairs(tol, output_type="ndarray")] if len(close) else np.zeros((0, 2), int)
-    return ~greedy_removal(pairs, len(q))
-
-
-def greedy_removal(pairs: np.ndarray, n: int) -> np.ndarray:
-    """Mask (n,) of rows removed by the greedy pass over close pairs (P,2) of (earlier, later) row indices:
-    visited in row order, a row still kept removes every later row it is close to."""
-    removed = np.zeros(n, bool)
-    if len(pairs):
-        pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
-        rm = bytearray(n)
-        for i, j in zip(pairs[:, 0].tolist(), pairs[:, 1].tolist()):
-            if not rm[i]:
-                rm[j] = 1
-        removed = np.frombuffer(bytes(rm), dtype=np.uint8).astype(bool)
-    return removed
-
-
-def _cap(group: np.ndarray, cap: int | None) -> np.ndarray:
-    """Mask keeping the first ``cap`` rows of each group (rows sorted by group)."""
-    if cap is None or len(group) == 0:
-        return np.ones(len(group), bool)
-    starts = np.r_[0, np.flatnonzero(np.diff(group)) + 1]
-    first = np.repeat(starts, np.diff(np.r_[starts, len(group)]))
-    return (np.arange(len(group)) - first) < cap
-
-
 def _solve(robot, qp, qR, owner, chunk: int):
     """Every in-limit solution of the queries, ordered by target, then query, then branch."""
     Qs, ts = [], []
@@ -311,12 +140,12 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
     while have < count and drawn < data.max_target_draws * count:
         m = min(data.chunk_targets, count - have)
         heights = grid[drawn : drawn + m] if grid is not None and drawn + m <= count else None
-        tp, tR, point = _sample_targets(robot, family, rng, m, heights)
+        tp, tR, point = sample_targets(robot, family, rng, m, heights)
         drawn += m
         active = np.arange(m)
         Q, tgt = np.zeros((0, robot.n)), np.zeros(0, np.int64)
         for _ in range(rounds):
-            qp, qR, owner = _sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
+            qp, qR, owner = sample_queries(robot, family, data, rng, tp, tR, point, active, sampling.queries)
             Qn, tn = _solve(robot, qp, qR, owner, data.chunk_queries)
             if cap is not None:
                 # new rows in random order: the cap then keeps a uniform subset of each target's solutions,
@@ -331,7 +160,7 @@ def _family_rows(robot, family: str, data, rng, split: str, progress: bool):
             if family != "se3":
                 keep = dedup_greedy(Q, tgt, data.dedup_tol)
                 Q, tgt = Q[keep], tgt[keep]
-            keep = _cap(tgt, cap)
+            keep = cap_per_target(tgt, cap)
             Q, tgt = Q[keep], tgt[keep]
             if cap is not None:
                 done = np.bincount(tgt, minlength=m)[active] >= cap

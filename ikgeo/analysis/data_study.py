@@ -7,7 +7,7 @@
   Dh_c (tolerance 1e-6) at up to ``rank_samples`` training configurations of the family,
   an independent check that the analytic dimension holds on the data;
 * ``cap`` and ``queries`` (the preset's per-target cap, None = every branch, and IK queries
-  per target and round, "grid" for the two grid families: :func:`ikgeo.data.queries_per_round`);
+  per target and round, "grid" for the two grid families: :func:`ikgeo.targets.queries_per_round`);
 * per split (``train``, ``eval``): ``targets``, ``configurations``, ``per_target``
   ({min, median, max} configurations per target) and ``max_pos_mm`` / ``max_orn_deg``, the
   worst constraint error of any configuration against its own target (forward kinematics
@@ -32,12 +32,13 @@ from __future__ import annotations
 import numpy as np
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES, pose_errors
-from ikgeo.data import SPLITS, build, queries_per_round
+from ikgeo.data import SPLITS, build
 from ikgeo.diffusion.model import Denoiser
 from ikgeo.paths import results_dir, write_json
 from ikgeo.presets import get_preset
 from ikgeo.reference import paper_reference
 from ikgeo.robots import PAPER_ROBOTS, ROBOTS, load_robot
+from ikgeo.targets import queries_per_round
 
 __all__ = ["flange_radius_height", "run_data_study", "summarize", "training_settings", "worst_errors"]
 
