@@ -22,7 +22,7 @@ from ikgeo.paths import REPO, atomic_write
 from ikgeo.presets import get_preset
 from ikgeo.robots import ROBOTS
 
-__all__ = ["SECTIONS", "AFTER", "ONCE", "execute", "build"]
+__all__ = ["ONCE", "READS", "SECTIONS", "build", "execute"]
 
 # section name -> the robots whose pages are in the book (``execute(robots=...)`` runs any registered arm)
 SECTIONS: dict[str, tuple[str, ...]] = {
@@ -33,9 +33,13 @@ SECTIONS: dict[str, tuple[str, ...]] = {
     "size_ablation": ("ur5", "panda"),
     "training_history": ("ur5", "panda"),
 }
-# per-robot sections that read other pages' results of the same robot (training_history reuses the ID and
-# interpolation pages' results for the newest checkpoint instead of measuring it again): executed after the rest
-AFTER = ("training_history",)
+# per-robot sections that read other pages' results of the same robot: a page starts once the pages it reads (of
+# the sections in the same call) have finished. interpolation draws the ID page's estimates beside its errors;
+# training_history reuses the section results of the newest checkpoint instead of measuring it again
+READS: dict[str, tuple[str, ...]] = {
+    "interpolation": ("intrinsic_dimension",),
+    "training_history": ("intrinsic_dimension", "interpolation", "diffusion"),
+}
 # sections executed once per call, after the others (they read the others' results), into
 # book/results/<section>.ipynb with the parameter ``robots`` (the arms of the call) instead of ``robot``
 ONCE: dict[str, tuple[str, ...]] = {"summary": ("ur5", "panda")}
@@ -70,9 +74,9 @@ def execute(
     ``jobs`` notebooks run at once, each kernel limited to ``cores // jobs`` threads (default:
     one notebook per core, at most two). On the 2-core machine two one-thread kernels finish
     the book sooner than one two-thread kernel at a time (benchmarks/README.md). Pages start longest first
-    (:func:`_expected_cost`); the sections of ``AFTER`` run once the others have finished, those of ``ONCE`` last.
+    (:func:`_expected_cost`) once the pages they read (:data:`READS`) have finished; those of ``ONCE`` run last.
     """
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import ProcessPoolExecutor
 
     get_preset(preset)
     sections = list(IN_BOOK) if not sections else [check_choice(s, [*SECTIONS, *ONCE], "section") for s in sections]
@@ -97,18 +101,30 @@ def execute(
         if progress:
             tqdm.write(f"executed {result[0].name} in {result[1] // 60:.0f} min {result[1] % 60:02.0f} s")
 
-    for phase in ([a for a in args if a[0] not in AFTER], [a for a in args if a[0] in AFTER]):
-        phase = sorted(phase, key=lambda a: _expected_cost(a[0], a[1], preset), reverse=True)
-        if jobs == 1 or len(phase) <= 1:
-            for a in phase:
-                report(a[:2], _execute_one(*a))
-            continue
+    pending = sorted(args, key=lambda a: _expected_cost(a[0], a[1], preset), reverse=True)
+    wanted = {a[:2] for a in args}
+
+    def ready(a) -> bool:  # every page it reads has finished (or is not part of this call)
+        return all((dep, a[1]) in finished or (dep, a[1]) not in wanted for dep in READS.get(a[0], ()))
+
+    if jobs == 1:
+        while pending:
+            a = next(a for a in pending if ready(a))
+            pending.remove(a)
+            report(a[:2], _execute_one(*a))
+    else:
         import multiprocessing as mp
+        from concurrent.futures import FIRST_COMPLETED, wait
 
         with ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn")) as pool:
-            futures = {pool.submit(_execute_one, *a): a for a in phase}
-            for fut in as_completed(futures):
-                report(futures[fut][:2], fut.result())  # re-raises a notebook's error here
+            running = {}
+            while pending or running:
+                for a in [a for a in pending if ready(a)][: jobs - len(running)]:  # longest ready pages first
+                    pending.remove(a)
+                    running[pool.submit(_execute_one, *a)] = a
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    report(running.pop(fut)[:2], fut.result())  # re-raises a notebook's error here
     for s in once:  # after the per-robot pages, whose results they read
         arms = list(ONCE[s] if robots is None else robots)
         report((s, None), _execute_one(s, None, preset, {"robots": arms, **(parameters or {})}, str(out_dir), cores))

@@ -185,9 +185,9 @@ def test_parallel_execution_reports_a_notebook_error(smoke_env):
 
 
 def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsys):
-    """training_history reuses the ID and interpolation pages' results of the newest checkpoint, so `run` executes
-    it after them whatever order the sections are named in, and the summary last; each page is reported with its
-    wall time."""
+    """A page starts only after the pages it reads (interpolation: the ID page; training_history: the ID and
+    interpolation pages' results of the newest checkpoint), whatever order the sections are named in, and the
+    summary last; each page is reported with its wall time."""
     order = []
 
     def record(section, robot, *args):
@@ -205,8 +205,8 @@ def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsy
     )
     assert "executed interpolation_ur5.ipynb in 1 min 01 s" in capsys.readouterr().out
     assert order == [
-        ("interpolation", "ur5"),
         ("intrinsic_dimension", "ur5"),
+        ("interpolation", "ur5"),
         ("training_history", "ur5"),
         ("summary", None),
     ]
@@ -220,7 +220,8 @@ def test_pages_that_read_other_pages_run_after_them(tmp_path, monkeypatch, capsy
 
 def test_long_pages_start_first(tmp_path, monkeypatch):
     """Pages start in the order of their expected run time, the wider network's first within a section, so two
-    kernels share the long pages instead of one kernel getting all of one arm's."""
+    kernels share the long pages instead of one kernel getting all of one arm's, each once the pages it reads are
+    done (an interpolation page after the same arm's ID page)."""
     order = []
     monkeypatch.setattr(book, "_execute_one", lambda s, r, *a: order.append((s, r)) or (tmp_path / f"{s}_{r}", 0.0))
     book.execute(
@@ -232,10 +233,10 @@ def test_long_pages_start_first(tmp_path, monkeypatch):
         jobs=1,
     )
     assert order == [
-        ("interpolation", "panda"),
-        ("interpolation", "ur5"),
         ("intrinsic_dimension", "panda"),
+        ("interpolation", "panda"),
         ("intrinsic_dimension", "ur5"),
+        ("interpolation", "ur5"),
         ("diffusion", "panda"),
         ("diffusion", "ur5"),
         ("dataset", "panda"),
