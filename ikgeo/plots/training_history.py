@@ -18,6 +18,22 @@ def _floats(values: list) -> np.ndarray:
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
+def _ratio_line(ax, x, ratios: np.ndarray, colour, marker: str, metric: str, miss: bool, **kw) -> None:
+    """One error's ratio to the paper over training: bold where it still misses, solid for position, dash-dot for
+    orientation."""
+    ax.plot(
+        x,
+        ratios,
+        marker=marker,
+        ms=3 if miss else 2,
+        lw=1.3 if miss else 0.7,
+        color=colour,
+        alpha=1.0 if miss else 0.45,
+        ls="-" if metric == "pos_mm" else "-.",
+        **kw,
+    )
+
+
 def training_history(result: dict, factor: float = 2.0) -> Figure:
     """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
     linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
@@ -39,15 +55,14 @@ def training_history(result: dict, factor: float = 2.0) -> Figure:
             top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
             miss = missing.get((section, fam, metric))
             colour = cols[fam]
-            ax.plot(
+            _ratio_line(
+                ax,
                 steps / 1e3,
                 r,
-                marker=markers[fam],
-                ms=3 if miss else 2,
-                lw=1.3 if miss else 0.7,
-                color=colour,
-                alpha=1.0 if miss else 0.45,
-                ls="-" if metric == "pos_mm" else "-.",
+                colour,
+                markers[fam],
+                metric,
+                bool(miss),
                 label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})",
             )
             if miss and miss["steps_to_goal"]:
@@ -128,16 +143,7 @@ def width_probe(probe: dict, factor: float = 2.0) -> Figure:
             top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
             miss = r[-1] > factor
             colour = cols[fam]
-            ax.plot(
-                base_x,
-                r,
-                marker=markers[fam],
-                ms=3 if miss else 2,
-                lw=1.3 if miss else 0.7,
-                color=colour,
-                alpha=1.0 if miss else 0.45,
-                ls="-" if metric == "pos_mm" else "-.",
-            )
+            _ratio_line(ax, base_x, r, colour, markers[fam], metric, bool(miss))
             ax.plot(
                 probe_x,
                 q,

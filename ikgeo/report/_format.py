@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import json
 import subprocess
 
@@ -26,8 +27,6 @@ def _results_stamps(preset: str, files) -> str:
     ``results_dir(preset)``
     (``files``: paths relative to it, e.g. ``panda/interpolation.json``); '' for none. The book's tests compare
     these hashes with the committed files, so a page executed against other results than those is caught."""
-    import hashlib
-
     stamps = []
     for name in files:
         path = results_dir(preset) / name
