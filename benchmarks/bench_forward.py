@@ -117,6 +117,10 @@ def page_rows(robot: str, preset: str, jvp_ratio: float) -> dict:
         tb = chosen[fam]["t_bar"]
         interp_rows += sum(2 * G_sweep * P * (g + 1) + G_sweep * P * A_sweep * (g + 1) for g in d["t_bar_grid"])
         interp_rows += 2 * (2 * G * P * (tb + 1)) + G * P * A * (tb + 1) * (1 + jvp_ratio)  # lin (jvp), sph
+        low = chosen[fam].get("lowest_error")
+        if low is not None and low["t_bar"] != tb:  # the lowest-error level's lin paths (jvp) on the held-out targets
+            lb, held = low["t_bar"], low["report_targets"]
+            interp_rows += 2 * held * P * (lb + 1) + held * P * A * (lb + 1) * jvp_ratio
     return {"intrinsic_dimension": id_rows, "interpolation": interp_rows}
 
 

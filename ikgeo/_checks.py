@@ -46,3 +46,18 @@ def check_choice(value: object, choices: Collection, name: str):
     if value not in choices:
         raise ValueError(f"{name} must be one of {list(choices)}, got {value!r}")
     return value
+
+
+def check_int(value: object, name: str, low: int, high: int | None = None, none: bool = False):
+    """Return value if it is an integer in low…high (None too, with ``none``), else raise naming the range."""
+    if none and value is None:
+        return value
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, np.integer))
+        or value < low
+        or (high is not None and value > high)
+    ):
+        span = f"an integer ≥ {low}" if high is None else f"an integer in {low}…{high}"
+        raise ValueError(f"{name} must be {span}{' or None' if none else ''}, got {value!r}")
+    return value

@@ -13,7 +13,7 @@ SMOKE_PARAMETERS = {
     "dataset": {"rank_samples": 3, "flange_samples": 500},
     "diffusion": {"train_targets": 2, "samples_per_target": 2},
     "intrinsic_dimension": {"baseline_samples": 20, "t": 10, "K": 30, "spread_draws": 5},
-    "interpolation": {"targets": 2, "n_alpha": 3},
+    "interpolation": {"targets": 2, "n_alpha": 3, "sweep_targets": 1},
     "size_ablation": {"jobs": 1},
     "training_history": {
         "study_parameters": {

@@ -11,9 +11,22 @@ from ikgeo.paths import read_results
 from ikgeo.report import diffusion as page
 
 
+def _with_statistics(result, samples):
+    """``result`` (diffusion.json) with the mean and p90 of ``samples.json``'s ``statistics`` in each held-out
+    entry that lacks them: the same seed and samples, so the same errors."""
+    for f, e in result["families"].items():
+        for metric in ("pos_mm", "orn_deg"):
+            if e["heldout"][metric] is not None:
+                e["heldout"][metric] = {**samples["families"][f]["statistics"][metric], **e["heldout"][metric]}
+    return result
+
+
 @pytest.fixture(scope="module")
 def committed():
-    return {robot: read_results("cpu", robot, "diffusion") for robot in ("ur5", "panda")}
+    return {
+        robot: _with_statistics(read_results("cpu", robot, "diffusion"), read_results("cpu", robot, "samples"))
+        for robot in ("ur5", "panda")
+    }
 
 
 @pytest.fixture
@@ -23,7 +36,7 @@ def ur5(committed):
 
 @pytest.fixture
 def paper():
-    return page.paper_errors("ur5")
+    return copy.deepcopy(page.paper_errors("ur5"))  # its values are the reference's own: edit a copy
 
 
 def _model(width=256, parameters=1_850_000, step=300_000):
@@ -99,24 +112,107 @@ def test_learning_curve_paragraphs_without_restarts_or_evaluations(ur5, paper):
     assert page.learning_curve_paragraphs(ur5, paper) == ["No held-out evaluations were logged for this checkpoint."]
 
 
-def test_sample_error_table_has_one_row_per_family(ur5, paper):
+def test_the_committed_statistics_are_those_of_the_held_out_samples(committed):
+    for robot in ("ur5", "panda"):
+        for e in committed[robot]["families"].values():
+            for d in (e["heldout"]["pos_mm"], e["heldout"]["orn_deg"]):
+                assert d is None or d["median"] < d["mean"]  # errors with a long tail: the mean is not the median
+
+
+def test_paper_placement_names_the_enclosing_and_the_nearest_statistic():
+    run = {"median": 1.0, "mean": 4.0, "p90": 2.0}  # a mean above the 90th percentile: ordered by value
+    assert page.paper_placement(run, 8.0) == ("above all three", "mean")
+    assert page.paper_placement(run, 0.5) == ("below all three", "median")
+    assert page.paper_placement(run, 1.2) == ("between the median and the 90th percentile", "median")
+    assert page.paper_placement(run, 1.9) == ("between the median and the 90th percentile", "90th percentile")
+    assert page.paper_placement(run, 2.7) == ("between the 90th percentile and the mean", "90th percentile")
+    assert page.paper_placement(run, 2.9) == ("between the 90th percentile and the mean", "mean")  # √8 ≈ 2.83 splits
+    assert page.paper_placement(run, 2.0) == ("between the 90th percentile and the mean", "90th percentile")
+    assert page.paper_placement(run, 4.0) == ("between the 90th percentile and the mean", "mean")
+    assert page.paper_placement(run, 1.0) == ("between the median and the 90th percentile", "median")
+    ordered = {"median": 1.0, "mean": 2.0, "p90": 4.0}
+    assert page.paper_placement(ordered, 1.5) == ("between the median and the mean", "mean")  # √2 splits 1 and 2
+    assert page.paper_placement(ordered, 1.4) == ("between the median and the mean", "median")
+
+
+def test_sample_error_table_has_one_row_per_constrained_error(ur5, paper):
     lines = page.sample_error_table(ur5, paper).splitlines()
-    assert lines[0] == "| constraint | ID | position [mm] | orientation [°] |" and len(lines) == 2 + len(FAMILY_NAMES)
-    assert "| Plane | 5 | 4.7 / 0.5 [0.5, 0.6] (×0.12) | – |" in lines
-    assert "| SE(3) | 0 | 9.1 / 3.4 [3.0, 3.8] (×0.37) | 2.3 / 1.6 [1.2, 1.9] (×0.69) |" in lines
+    assert lines[0] == (
+        "| constraint | ID | error | paper | median [95 % CI] | mean | 90th percentile | median ÷ paper | "
+        "the paper's value lies |"
+    )
+    assert len(lines) == 2 + 10  # three families constrain position or orientation only, four both
+    assert (
+        "| Plane | 5 | position [mm] | 4.7 | 0.5 [0.5, 0.6] | 0.9 | 1.6 | ×0.12 | above all three, nearest the 90th "
+        "percentile |"
+    ) in lines
+    assert (
+        "| SE(3) | 0 | orientation [°] | 2.3 | 1.6 [1.2, 1.9] | 7.6 | 16.1 | ×0.69 | between the median and the "
+        "mean, nearest the median |"
+    ) in lines
+    assert (
+        "| Line + Orientation | 2 | position [mm] | 7.8 | 2.9 [2.5, 3.1] | 6.2 | 9.7 | ×0.37 | between the mean and "
+        "the 90th percentile, nearest the 90th percentile |"
+    ) in lines
+    assert (
+        "| Line | 4 | position [mm] | 7.2 | 1.4 [1.3, 1.6] | 3.4 | 3.2 | ×0.20 | above all three, nearest the mean |"
+        in (lines)
+    )  # Line's mean lies above its 90th percentile
+    paper["plane"]["pos_mm"] = None  # not reported: this run's statistics alone
+    assert "| Plane | 5 | position [mm] | – | 0.5 [0.5, 0.6] | 0.9 | 1.6 | – | – |" in (
+        page.sample_error_table(ur5, paper).splitlines()
+    )
 
 
-def test_paper_agreement_names_misses_and_undecided_ones(ur5, paper):
-    assert page.paper_agreement_paragraph(ur5, paper) == "All 10 medians of the UR5 are within 2× of the paper's."
+def test_paper_statistic_paragraph_on_the_committed_results(committed, paper):
+    assert page.paper_statistic_paragraph(committed["ur5"], paper) == (
+        "Table tab:size-sweep-compare does not state whether its values are medians, means or another statistic. "
+        "Of its 10 values for the UR5, 4 lie above this run's median, mean and 90th percentile alike, 6 between two "
+        "of them and 0 below all three. Where the paper's value lies above all three, this run's error is lower "
+        "whichever of them it holds. In ratio, it lies nearest this run's median for 3 of them, mean for 2 and "
+        "90th percentile for 5. The count below and the scorecard's verdict compare this run's median with the "
+        "paper's value, so they treat the paper's values as medians."
+    )
+    panda = page.paper_statistic_paragraph(committed["panda"], page.paper_errors("panda"))
+    assert "Of its 10 values for the Franka, 2 lie above" in panda and "median for 5 of them, mean for 2" in panda
+
+
+def test_paper_statistic_paragraph_other_branches(ur5, paper):
+    for e in ur5["families"].values():  # this run's errors ten times the paper's: every value below all three
+        for metric in ("pos_mm", "orn_deg"):
+            if e["heldout"][metric] is not None:
+                e["heldout"][metric] = {k: v * 100 for k, v in e["heldout"][metric].items()}
+    text = page.paper_statistic_paragraph(ur5, paper)
+    assert "0 lie above this run's median, mean and 90th percentile alike, 0 between two of them and 10 below" in text
+    assert "Where it lies below all three, this run's error is higher whichever of them it holds. " in text
+    assert "lies above all three" not in text and "median for 10 of them, mean for 0 and 90th percentile for 0" in text
+    none = {f: {"pos_mm": None, "orn_deg": None} for f in paper}
+    assert page.paper_statistic_paragraph(ur5, none) == "The paper reports no sample errors for the UR5."
+
+
+def test_paper_agreement_names_misses_undecided_and_far_lower_ones(ur5, paper):
+    low = (
+        " 7 of them lie below 1/2 of the paper's (Plane position ×0.12, Line position ×0.20, Position position "
+        "×0.13, Plane + Orientation position ×0.18, Line + Orientation position ×0.37, Line + Orientation "
+        "orientation ×0.24, SE(3) position ×0.37): an error that much lower than the paper's is a difference to "
+        "explain, not agreement with it."
+    )
+    assert page.paper_agreement_paragraph(ur5, paper) == "All 10 medians of the UR5 are within 2× of the paper's." + low
     ur5["families"]["se3"]["heldout"]["pos_mm"] = {"median": 30.0, "ci_low": 25.0, "ci_high": 35.0}
-    assert page.paper_agreement_paragraph(ur5, paper) == (
-        "9 of 10 medians of the UR5 are within 2× of the paper's; 1 are not: SE(3) position (30.0 mm, 3.30×)."
+    assert page.paper_agreement_paragraph(ur5, paper).startswith(
+        "9 of 10 medians of the UR5 are within 2× of the paper's; 1 are not: SE(3) position (30.0 mm, 3.30×). "
+        "6 of them lie below 1/2"
     )
     ur5["families"]["se3"]["heldout"]["pos_mm"]["ci_low"] = 15.0  # 2 × 9.1 mm lies inside [15, 35]
-    assert page.paper_agreement_paragraph(ur5, paper).endswith(
+    assert (
         " For SE(3) 2× the paper's value lies inside the 95 % interval, so with this many targets the miss cannot be "
-        "told apart from a value just within 2×."
-    )
+        "told apart from a value just within 2×. 6 of them"
+    ) in page.paper_agreement_paragraph(ur5, paper)
+    for f, e in ur5["families"].items():  # every median at the paper's value: none far below it
+        for metric in ("pos_mm", "orn_deg"):
+            if e["heldout"][metric] is not None:
+                e["heldout"][metric] = {"median": paper[f][metric], "ci_low": 0.0, "ci_high": 99.0}
+    assert page.paper_agreement_paragraph(ur5, paper) == "All 10 medians of the UR5 are within 2× of the paper's."
     none = {f: {"pos_mm": None, "orn_deg": None} for f in paper}
     assert page.paper_agreement_paragraph(ur5, none) == "The paper reports no sample errors for the UR5."
 

@@ -105,7 +105,10 @@ def test_misses_list_names_the_conditions_and_caveats(verdicts):
         "* UR5, *UR5 SE(3) is the hardest condition*: holds. Caveat: undertrained per-family models: SE(3). "
         "Set aside: not testable at `cpu`."
     )
-    assert ablation[0].endswith("Set aside: a difference to explain.") and "medians or means" in ablation[0]
+    assert (
+        ablation[0].endswith("Set aside: a difference to explain.")
+        and "medians, means or another statistic" in ablation[0]
+    )
 
 
 def test_misses_list_says_so_when_every_condition_meets_every_claim(verdicts):
@@ -279,3 +282,42 @@ def test_set_aside_notes_and_undertrained_table(verdicts):
     clean = [{**v, "status": ""} for v in verdicts]
     assert page.set_aside_notes(clean, [None, None], ROBOTS, "cpu") == []
     assert page.undertrained_table([None, None], ROBOTS) == ""
+
+
+def _nu_row(t_bar: int, low_t: int, table_nu: float, low_nu: float, table_sep: float = 2.0, low_sep: float = 3.0):
+    """One condition of ``nu_rows`` with its lowest-error comparison (the fields ``t_bar_test`` reads)."""
+    return {
+        "t_bar": t_bar,
+        "lowest": {
+            "t_bar": low_t,
+            "nu": low_nu,
+            "rho": low_nu / low_sep,
+            "latent_distance": low_sep,
+            "table_nu": table_nu,
+            "table_rho": table_nu / table_sep,
+            "table_latent_distance": table_sep,
+        },
+    }
+
+
+def test_t_bar_test_follows_each_branch():
+    from ikgeo.report.summary_evidence import t_bar_test
+
+    assert "measured without the lowest-error comparison" in t_bar_test([{"t_bar": 60, "lowest": None}])[0]
+    same = t_bar_test([_nu_row(60, 60, 1.0, 1.0)])
+    assert same == [
+        "On all 1 conditions the level of lowest decoded error is the paper's level itself, so the choice of t̄ "
+        "cannot account for ν here."
+    ]
+    closes = t_bar_test([_nu_row(60, 99, 1.0, 2.0), _nu_row(70, 99, 1.2, 2.4)])  # inside at 60/70, above at 99
+    assert "differ on 2 of 2 conditions (lowest-error levels 99)" in closes[0]
+    assert (
+        "multiplies ν_med by 2.00 (median over those conditions; higher on 2 of 2), the latent separation" in closes[0]
+    )
+    assert "‖x_b − x_a‖ by 1.50 and ρ_med by 1.33" in closes[0]
+    assert "above 1.45 on 0 of 2 conditions at the paper's level and on 2 at the lowest-error level" in closes[0]
+    assert closes[1].endswith("so the choice of t̄ accounts for the gap.")
+    narrows = t_bar_test([_nu_row(60, 99, 1.6, 2.0), _nu_row(70, 99, 1.2, 2.4)])
+    assert "narrows the gap but does not close it: 1 conditions stay above" in narrows[1]
+    neither = t_bar_test([_nu_row(60, 99, 2.0, 1.9)])
+    assert neither[1].startswith("So the choice of t̄ does not explain the gap") and "×1.50 between" in neither[1]

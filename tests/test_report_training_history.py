@@ -35,15 +35,24 @@ def no_studies(monkeypatch):
 
 
 def test_check_parameters_accepts_the_defaults_and_names_each_bad_one():
-    th.check_parameters("ur5", "cpu", False, {})
+    th.check_parameters("ur5", "cpu", False, 0, {})
     with pytest.raises(ValueError, match="robot"):
-        th.check_parameters("ur6", "cpu", False, {})
+        th.check_parameters("ur6", "cpu", False, 0, {})
     with pytest.raises(ValueError, match="preset"):
-        th.check_parameters("ur5", "cpx", False, {})
+        th.check_parameters("ur5", "cpx", False, 0, {})
     with pytest.raises(ValueError, match="rerun must be True or False, got 'yes'"):
-        th.check_parameters("ur5", "cpu", "yes", {})
+        th.check_parameters("ur5", "cpu", "yes", 0, {})
+    with pytest.raises(ValueError, match="seed must be an integer ≥ 0, got -1"):
+        th.check_parameters("ur5", "cpu", False, -1, {})
     with pytest.raises(ValueError, match="study_parameters must be a dict"):
-        th.check_parameters("ur5", "cpu", False, [("intrinsic_dim", {})])
+        th.check_parameters("ur5", "cpu", False, 0, [("intrinsic_dim", {})])
+
+
+def test_history_result_checks_its_parameters_before_reading(no_studies):
+    """The page's one entry point validates: a bad value fails before any result is read or measured."""
+    with pytest.raises(ValueError, match="rerun must be True or False"):
+        th.history_result("ur5", "cpu", rerun="no", seed=0, study_parameters={})
+    assert not no_studies
 
 
 @pytest.mark.parametrize("robot", ["ur5", "panda"])

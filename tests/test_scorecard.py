@@ -1,6 +1,7 @@
 """The summary page's verdicts (``ikgeo.analysis.scorecard``) follow the results files: a changed value flips
 its verdict and is named, a missing file is reported as not run."""
 
+import copy
 import json
 import shutil
 
@@ -73,12 +74,20 @@ def test_bad_arguments():
         error_ratios("ablation", {"families": {}}, "ur5")
 
 
-def test_t_bar_margin_is_the_runner_up_over_the_chosen_level():
-    fam = {"t_bar": 70, "sweep": {"all": {"50": 1.5, "70": 1.0, "99": 1.012}}}
-    res = {"families": {"line": fam, "se3": {"t_bar": 35, "sweep": {"all": {"35": 2.0}}}}}
-    line, se3 = t_bar_margins(res)
-    assert (line["t_bar"], line["runner_up"]) == (70, 99) and line["margin"] == pytest.approx(0.012)
-    assert se3["runner_up"] is None and se3["margin"] is None  # a fixed t̄: nothing to weigh
+def test_t_bar_margin_is_the_runner_up_over_the_lowest_error_level():
+    sweep = {"all": {"50": 1.5, "70": 1.0, "99": 1.012}}
+    line = {"t_bar": 60, "sweep": sweep, "lowest_error": {"t_bar": 70}}  # the table's level off the grid
+    same = {"t_bar": 70, "sweep": sweep, "lowest_error": {"t_bar": 70}}  # the two levels coincide
+    single = {"t_bar": 35, "sweep": {"all": {"35": 2.0}}, "lowest_error": {"t_bar": 35}}
+    absent = {"t_bar": 99, "sweep": sweep}  # no lowest-error comparison in the file
+    res = {"families": {"line": line, "plane": same, "se3": single, "position": absent}}
+    line, same, single, absent = t_bar_margins(res)
+    assert (line["t_bar"], line["lowest_error"], line["runner_up"]) == (60, 70, 99)
+    assert line["margin"] == pytest.approx(0.012)
+    assert (same["t_bar"], same["lowest_error"], same["runner_up"]) == (70, 70, 99)
+    assert same["margin"] == pytest.approx(0.012)
+    assert single["runner_up"] is None and single["margin"] is None  # one level: nothing to weigh
+    assert absent["lowest_error"] is None and absent["runner_up"] is None and absent["margin"] is None
 
 
 # The paper's statements the scorecard adds, on the committed results and on edited copies that flip them.
@@ -206,7 +215,7 @@ def test_baseline_trend_over_the_id_range(committed_card, results):
 def test_set_aside_verdicts_and_what_flips_them(committed_card, results):
     for robot in ("ur5", "panda"):
         s = _find(committed_card, robot, "samples", "the median error")
-        assert s["holds"] and s["status"] == TO_EXPLAIN and "medians or means" in s["caveat"]
+        assert s["holds"] and s["status"] == TO_EXPLAIN and "medians, means or another statistic" in s["caveat"]
         ablation = [v for v in committed_card if v["robot"] == robot and v["section"] == "size_ablation"]
         assert ablation and all(v["status"] == UNTESTABLE.format(preset="cpu") for v in ablation)
     assert "×0.12" in _find(committed_card, "ur5", "samples", "the median error")["caveat"]  # UR5 Plane
@@ -230,3 +239,23 @@ def test_the_training_history_verdicts_are_unchanged():
     vs = [*id_verdicts(ur5["intrinsic_dim"], "ur5"), *interp_verdicts(ur5["interpolation"], "ur5")]
     vs += sample_verdicts(ur5["samples"], "ur5")
     assert len(vs) == 9 and sum(v["holds"] for v in vs) == 8 and not any("status" in v for v in vs)
+
+
+def test_sample_verdict_says_it_compares_medians_and_where_the_paper_lies():
+    res = read_results("cpu", "ur5", "samples")
+    (v,) = sample_verdicts(res, "ur5")
+    assert (v["passed"], v["total"], v["holds"]) == (10, 10, True)  # the pass/fail test is unchanged
+    assert v["caveat"] == (
+        "the test compares this run's median with the paper's value; Table tab:size-sweep-compare does not state "
+        "whether its values are medians, means or another statistic (on 4 of 10 errors the paper's value lies "
+        "above this run's mean and 90th percentile too)"
+    )
+    raised = copy.deepcopy(res)  # a 90th percentile above the paper's Plane value: one fewer lies above all three
+    raised["families"]["plane"]["statistics"]["pos_mm"]["p90"] = 5.0
+    assert "(on 3 of 10 errors" in sample_verdicts(raised, "ur5")[0]["caveat"]
+    old = copy.deepcopy(res)  # a samples.json without statistics (the kept history's): the first clause only
+    for e in old["families"].values():
+        del e["statistics"]
+    assert sample_verdicts(old, "ur5")[0]["caveat"].endswith("means or another statistic")
+    old["families"]["plane"]["statistics"] = res["families"]["plane"]["statistics"]  # only Plane's known
+    assert "(on 1 of 1 errors" in sample_verdicts(old, "ur5")[0]["caveat"]

@@ -127,19 +127,24 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
                 "baseline_samples_per_target": 400,
                 "spread_draws": 20,
             },
-            "t_sweep": {"values": [1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99]},
+            "t_sweep": {
+                "values": [1, 2, 3, 5, 8, 10, 15, 20, 25, 30, 40, 50, 60, 70, 80, 90, 99],
+                "families": {"plane": {"score_svd_dagger": [{"median": 5.0}] * 12 + [{"median": 11.0}] * 5}},
+            },
             "K_sweep": {"values": [2, 4, 6, 8, 12, 16, 24, 32, 50, 64, 100]},
+            "families": {"plane": {"analytic_id": 5}},
         },
         "interpolation": {
             "params": {
                 "checkpoint_step": 40,
                 "seed": 0,
-                "t_bar": "auto",
+                "t_bar": "divergence",
                 "n_alpha": 21,
                 "targets": preset.data.eval_targets,
                 "sweep_targets": 10,
                 "refine": 0,
                 "t_bar_grid": [5, 10, 20, 35, 50, 70, 99],
+                "t_bar_levels": {"plane": 60},  # where the stub's Score-SVD† leaves n − k
             }
         },
     }
@@ -150,6 +155,10 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
         assert _reuse(preset, "ur5", 40, seed=0) is not None
         assert _reuse(preset, "ur5", 20, seed=0) is None  # another checkpoint
         assert _reuse(preset, "ur5", 40, seed=1) is None  # another seed
+        interp = stub["interpolation"]
+        write_results("smoke", "ur5", "interpolation", {"params": {**interp["params"], "t_bar_levels": {"plane": 70}}})
+        assert _reuse(preset, "ur5", 40, seed=0) is None  # its t̄ was read off another ID result
+        write_results("smoke", "ur5", "interpolation", interp)
         write_results(
             "smoke",
             "ur5",

@@ -1,9 +1,12 @@
-"""The 3D views of the arm (ikgeo.view): scene data against ikgeo's kinematics, sizes, the CLI page, the
+"""The 3D views of the arm (ikgeo.view): scene data against ikgeo's kinematics and the committed results (the
+path views draw the stored decoded joint angles, checked against the stored flanges), sizes, the CLI page, the
 {arm-view} directive in a small Sphinx build, and that build's page in headless Chromium from file:// with
 networking disabled (draws, the slider changes the picture, no console error, nothing requested but files)."""
 
+import copy
 import io
 import json
+import os
 import re
 import subprocess
 import sys
@@ -13,11 +16,11 @@ import pytest
 
 import ikgeo
 from ikgeo import data
-from ikgeo.paths import REPO
-from ikgeo.view import meshes, path
+from ikgeo.paths import REPO, results_dir
+from ikgeo.view import meshes, path, sources
 from ikgeo.view.browser import CHROMIUM
-from ikgeo.view.scene import geometry, placements
-from ikgeo.view.sources import _select_pairs, endpoint_pairs, order_solutions, scenes
+from ikgeo.view.scene import ROTATION_DECIMALS, geometry, placements
+from ikgeo.view.sources import _select_pairs, endpoint_pairs, order_solutions, path_angles, scenes
 from ikgeo.view.viewer import plotly_path, view_div
 
 MB = 1_000_000
@@ -123,8 +126,18 @@ def test_order_solutions_is_a_tour_of_spread_points():
 
 
 def test_import_ikgeo_view_is_torch_free():
-    code = "import sys, ikgeo, ikgeo.view, ikgeo.view.sources, ikgeo.view.sphinx; assert 'torch' not in sys.modules"
+    """Importing the view, and writing the UR5's path scenes (no decoding at build time), loads no torch."""
+    code = (
+        "import sys, ikgeo, ikgeo.view, ikgeo.view.sources, ikgeo.view.sphinx\n"
+        "assert 'torch' not in sys.modules\n"
+        "ikgeo.view.sources.scenes('path', 'ur5', ['plane'])\n"
+        "assert 'torch' not in sys.modules\n"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)
+
+
+def _results(robot: str = "ur5") -> dict:
+    return json.loads((results_dir("cpu", robot) / "interpolation.json").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -136,7 +149,7 @@ def book_scenes():
 
 def test_book_scenes_match_the_results(book_scenes):
     robot = ikgeo.load_robot("ur5")
-    res = json.loads((REPO / "results/cpu/ur5/interpolation.json").read_text())
+    res = _results()
     for s, family in zip(book_scenes["path"], ikgeo.FAMILY_NAMES):
         trace = np.array(res["families"][family]["example"]["ee_positions"][-1])
         assert np.abs(np.array(s["trace"]) - trace).max() < 1e-6
@@ -144,9 +157,12 @@ def test_book_scenes_match_the_results(book_scenes):
         # the two analytic endpoints' flanges: the decoded path starts and ends within a centimetre of them
         ends = robot.fk(endpoint_pairs("ur5", "cpu")[family][-1])[0]
         assert np.linalg.norm(ends - trace[[0, -1]], axis=1).max() < 0.01
-        # the arm itself moves along every path: stored (SE(3)'s widest) or re-decoded joint angles
-        assert len(s["frames"]) == len(s["trace"]) and "flange positions only" not in s["title"], family
-        assert s["angles"]["source"] == ("stored" if family == "se3" else "decoded"), family
+        # the arm moves along the stored decoded joint angles of that path: its drawn parts are theirs
+        q = np.array(res["families"][family]["example"]["q"][-1])
+        assert len(s["frames"]) == len(q) == len(s["trace"]), family
+        parts, _, _ = placements(robot, q)
+        drawn = np.round(parts.reshape(len(q), -1), ROTATION_DECIMALS)
+        assert np.array_equal(np.array(s["frames"]), drawn), family
         assert np.abs(np.array(s["flange"]) - trace).max() < 1e-6, family
     sols = book_scenes["solutions"][-1]
     ev = data.build("ur5", "cpu", "eval", progress=False)
@@ -177,18 +193,21 @@ def test_cli_writes_a_standalone_page(tmp_path, capsys):
     assert not re.search(r"<script[^>]*\ssrc=", text)  # everything inlined: nothing to fetch
 
 
+def _sphinx_source(src, options: str):
+    """Write a one-page Sphinx site into ``src`` whose page holds one directive with ``options``."""
+    if not plotly_path().is_file():
+        pytest.skip("node_modules has no plotly.js (run `npm ci`)")
+    (src / "conf.py").write_text("extensions = ['myst_parser', 'ikgeo.view.sphinx']\n")
+    (src / "index.md").write_text(f"# Views\n\n```{{arm-view}}\n:robot: ur5\n{options}\n```\n")
+    return src
+
+
 @pytest.fixture(scope="module")
 def sphinx_site(tmp_path_factory):
     """A one-page Sphinx site using the directive (the extension copies plotly.js into _static itself)."""
     from sphinx.application import Sphinx
 
-    if not plotly_path().is_file():
-        pytest.skip("node_modules has no plotly.js (run `npm ci`)")
-    src = tmp_path_factory.mktemp("site")
-    (src / "conf.py").write_text("extensions = ['myst_parser', 'ikgeo.view.sphinx']\n")
-    (src / "index.md").write_text(
-        "# Views\n\n```{arm-view}\n:robot: ur5\n:kind: solutions\n:families: se3, plane\n:height: 380\n```\n"
-    )
+    src = _sphinx_source(tmp_path_factory.mktemp("site"), ":kind: solutions\n:families: se3, plane\n:height: 380")
     out = src / "_build"
     warnings = io.StringIO()
     app = Sphinx(str(src), str(src), str(out), str(out / ".doctrees"), "html", status=None, warning=warnings)
@@ -232,40 +251,56 @@ def test_view_draws_offline_in_chromium(sphinx_site):
     assert urls and all(u.startswith("file://") for u in urls), [u for u in urls if not u.startswith("file://")]
 
 
-def test_decoded_paths_reproduce_the_study():
-    """The view decodes the example target's five straight-line paths again from the cpu checkpoint, as the study
-    does (same pairs, t̄, α grid, inversion, float32): their flanges are the stored ``example.ee_positions``
-    (plane at t̄ = 99 and orientation at t̄ = 70 on the UR5, each its own batch)."""
-    from ikgeo.view.sources import MATCH_TOLERANCE, decoded_paths
-
-    robot = ikgeo.load_robot("ur5")
-    res = json.loads((REPO / "results/cpu/ur5/interpolation.json").read_text())
-    decoded = decoded_paths("ur5", "cpu", ["plane", "orientation"])
-    for family, q in decoded.items():
-        stored = np.array(res["families"][family]["example"]["ee_positions"])  # (P,A,3)
-        assert q.shape == (*stored.shape[:2], robot.n)
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_stored_angles_are_the_results(name):
+    """path_angles is every family's example.q as stored (P,A,n), and its flanges are example.ee_positions."""
+    robot = ikgeo.load_robot(name)
+    res = _results(name)
+    for family in ikgeo.FAMILY_NAMES:
+        example = res["families"][family]["example"]
+        q = path_angles(name, family)
+        assert np.array_equal(q, np.array(example["q"])), family
+        assert q.shape == (len(res["params"]["percentiles"]), res["params"]["n_alpha"], robot.n), family
         p, _ = robot.fk(q.reshape(-1, robot.n))
-        assert np.abs(p.reshape(stored.shape) - stored).max() <= MATCH_TOLERANCE, family
+        assert np.abs(p.reshape(q.shape[:2] + (3,)) - np.array(example["ee_positions"])).max() <= 1e-6, family
 
 
-def test_path_scene_falls_back_to_the_marker(monkeypatch):
-    """A re-decoded path whose flanges miss the stored positions is not shown as the arm: a marker follows the
-    stored positions and the caption says why."""
-    from ikgeo.view import sources
-
-    res = json.loads((REPO / "results/cpu/ur5/interpolation.json").read_text())
-    stored = np.array(res["families"]["plane"]["example"]["ee_positions"])
-    res["families"]["plane"]["example"]["ee_positions"] = (stored + [0.0, 0.0, 2e-6]).tolist()
+def test_an_edited_angle_stops_the_view(monkeypatch):
+    """One joint angle of one stored path changed by 1 mrad: the check fails with an error naming the file and
+    the family, both in path_angles and in the book's path view (no fallback marker is drawn)."""
+    res = copy.deepcopy(_results())
+    res["families"]["plane"]["example"]["q"][2][3][1] += 1e-3
+    with pytest.raises(ValueError, match=r"cpu/ur5/interpolation\.json, family plane: the flanges of example\.q"):
+        path_angles("ur5", "plane", res=res)
+    path_angles("ur5", "line", res=res)  # the other families are untouched
     monkeypatch.setattr(sources, "interpolation_results", lambda robot, preset: res)
-    a, b = endpoint_pairs("ur5", "cpu")["plane"][-1]
-    alphas = np.linspace(0, 1, stored.shape[1])[:, None]
-    path_q = (1 - alphas) * a + alphas * b
-    decoded = np.broadcast_to(path_q, (len(stored), *path_q.shape))
-    s = sources.path_scene("ur5", "plane", decoded=decoded)
-    assert s["frames"] == [] and s["angles"]["source"] == "none" and "flange positions only" in s["title"]
-    assert np.abs(np.array(s["trace"]) - stored[-1] - [0, 0, 2e-6]).max() < 1e-6
-    # the same joint angles pass where they do reach the stored positions
-    p, _ = ikgeo.load_robot("ur5").fk(path_q)
-    res["families"]["plane"]["example"]["ee_positions"] = np.broadcast_to(p, stored.shape).tolist()
-    s = sources.path_scene("ur5", "plane", decoded=decoded)
-    assert s["angles"] == {"source": "decoded", "gap_m": 0.0} and len(s["frames"]) == len(path_q)
+    with pytest.raises(ValueError, match=r"interpolation\.json, family plane: .* µm from example\.ee_positions"):
+        scenes("path", "ur5")
+    # the same holds for a moved stored position rather than a moved angle
+    res = copy.deepcopy(_results())
+    res["families"]["se3"]["example"]["ee_positions"][0][0][2] += 2e-6
+    with pytest.raises(ValueError, match=r"family se3: the flanges"):
+        path_angles("ur5", "se3", res=res)
+
+
+def test_results_without_stored_angles_ask_to_re_execute(monkeypatch, tmp_path):
+    """A results file of the older schema (no example.q): one error naming the file and family and saying to
+    re-execute the interpolation page; a book build (Sphinx, in its own process, on such a file) reports it as
+    the directive's error and writes no view."""
+    res = copy.deepcopy(_results())
+    for entry in res["families"].values():
+        del entry["example"]["q"]
+    monkeypatch.setattr(sources, "interpolation_results", lambda robot, preset: res)
+    message = r"cpu/ur5/interpolation\.json, family plane: .*example\.q.*re-execute the interpolation page"
+    with pytest.raises(ValueError, match=message):
+        scenes("path", "ur5", ["plane"])
+    old = tmp_path / "results" / "cpu" / "ur5"
+    old.mkdir(parents=True)
+    (old / "interpolation.json").write_text(json.dumps(res))
+    (tmp_path / "site").mkdir()
+    src = _sphinx_source(tmp_path / "site", ":kind: path\n:families: plane")
+    env = {**os.environ, "IKGEO_RESULTS": str(tmp_path / "results")}
+    build = [sys.executable, "-m", "sphinx", "-q", "-b", "html", str(src), str(src / "_build")]
+    done = subprocess.run(build, env=env, cwd=REPO, capture_output=True, text=True)
+    assert re.search(r"ERROR: arm-view: \S*" + message, done.stderr), done.stderr
+    assert 'class="ikgeo-view"' not in (src / "_build" / "index.html").read_text()

@@ -3,13 +3,13 @@ that the scorecard's per-section tests and :mod:`ikgeo.analysis.paper_statements
 
 from __future__ import annotations
 
+from ikgeo.analysis.t_bar_rule import CLOSE
 from ikgeo.constraints import FAMILIES
 
 __all__ = ["CLOSE", "FACTOR"]
 
 _UNIT = {"pos_mm": " mm", "orn_deg": "°"}
 _NAME = {"pos_mm": "position", "orn_deg": "orientation"}
-CLOSE = 0.5  # an ID estimate (a median over targets) counts as exact within this of n − k
 FACTOR = 2.0  # an error "within 2× of the paper": this run ≤ FACTOR × the paper's value
 
 

@@ -143,7 +143,8 @@ def diagnostics(
     pairs (G,P,2,n), conditions (G,15); returns arrays over (G,P,A). All network passes
     (inversion, decode, jvp) run on the G·P·A rows together in chunks of ``chunk`` rows.
 
-    Keys: ``q`` (…,A,n) rad, ``pos_mm``, ``orn_deg``, and with ``derivatives`` (straight
+    Keys: ``q`` (…,A,n) rad, ``pos_mm``, ``orn_deg``, ``latent_distance`` (…,) the endpoints' ‖x_b − x_a‖, and
+    with ``derivatives`` (straight
     line only) ``rho`` (rad per latent unit), ``nu`` (rad per unit α), ``tau`` (NaN where k = n).
     """
     single = isinstance(constraint, Constraint)
@@ -165,9 +166,9 @@ def diagnostics(
     alphas = torch.linspace(0.0, 1.0, A)
     flat = latent_paths(xa, xb, alphas, mode).reshape(G * P * A, -1)
     cc = c[:, None].expand(G * P, A, c.shape[-1]).reshape(G * P * A, -1)
-    out = {}
+    delta = xb - xa
+    out = {"latent_distance": delta.norm(dim=-1).double().numpy().reshape(G, P)}
     if derivatives:
-        delta = xb - xa
         vhat = delta / delta.norm(dim=-1, keepdim=True).clamp_min(1e-12)
         v = vhat[:, None].expand(G * P, A, -1).reshape(G * P * A, -1)
         q_t, u_t = _chunked(lambda x, vv, ci: directional_derivative(tm, x, vv, ci, t_bar), flat, v, cc, chunk=chunk)

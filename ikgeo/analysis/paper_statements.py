@@ -15,9 +15,10 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.stats import spearmanr
 
-from ikgeo.analysis._verdicts import _NAME, _UNIT, CLOSE, FACTOR, _label, _verdict
+from ikgeo.analysis._verdicts import _NAME, _UNIT, FACTOR, _label, _verdict
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.analysis.size_ablation import random_rotation_median_deg, undertrained
+from ikgeo.analysis.t_bar_rule import divergence_level
 from ikgeo.constraints import FAMILIES
 from ikgeo.reference import paper_reference, paper_values
 from ikgeo.robots import ROBOTS
@@ -62,8 +63,11 @@ def _separation(rho: float | None, nu: float | None) -> float | None:
 def nu_rows(res: dict, robot: str) -> list[dict]:
     """ν_med of every condition of one arm's ``interpolation.json`` beside the paper's (Table tab:sensitivity), with
     the pieces ν = ρ ‖x_b − x_a‖ splits into: ``{robot, family, t_bar, nu, paper_nu, rho, paper_rho, sep,
-    paper_sep, inside}``, ``sep`` = ν_med / ρ_med (:func:`_separation`) and ``inside``: ν_med within the paper's
-    per-condition range (Section sec:interpolation, to its rounding)."""
+    paper_sep, latent_distance, inside, lowest}``, ``sep`` = ν_med / ρ_med (:func:`_separation`, the paper's too),
+    ``latent_distance`` the measured median ‖x_b − x_a‖, ``inside``: ν_med within the paper's per-condition range
+    (Section sec:interpolation, to its rounding), and ``lowest`` the lowest-error comparison on the held-out targets
+    (``{t_bar, nu, latent_distance, rho, table_nu, table_latent_distance, table_rho}``; None where the study ran
+    without it)."""
     table, bounds = paper_values("interpolation_sensitivity", robot), _statements()["nu_range"]
     rows = []
     for f, e in res["families"].items():
@@ -79,10 +83,28 @@ def nu_rows(res: dict, robot: str) -> list[dict]:
                 "paper_rho": p.get("rho_med"),
                 "sep": _separation(e["rho_med"], e["nu_med"]),
                 "paper_sep": _separation(p.get("rho_med"), p.get("nu_med")),
+                "latent_distance": e.get("latent_distance_med"),
                 "inside": e["nu_med"] is not None and _inside(e["nu_med"], bounds),
+                "lowest": _lowest(e.get("lowest_error")),
             }
         )
     return rows
+
+
+def _lowest(low: dict | None) -> dict | None:
+    """The ν pieces of one condition's lowest-error comparison (``lowest_error`` of ``interpolation.json``)."""
+    if low is None:
+        return None
+    table = low["at_table_t_bar"]
+    return {
+        "t_bar": low["t_bar"],
+        "nu": low["nu_med"],
+        "rho": low["rho_med"],
+        "latent_distance": low["latent_distance_med"],
+        "table_nu": table["nu_med"],
+        "table_rho": table["rho_med"],
+        "table_latent_distance": table["latent_distance_med"],
+    }
 
 
 def _overlap(a: dict, b: dict) -> bool:
@@ -228,22 +250,6 @@ def sensitivity_verdicts(res: dict, robot: str) -> list[dict]:
         )
     )
     return out
-
-
-def divergence_level(
-    values: Sequence[int], estimates: Sequence[float | None], analytic: float, t_canonical: int
-) -> int | None:
-    """The noise level where a Score-SVD† sweep over t leaves the analytic ID: the first swept t at or above the
-    canonical ``t_canonical`` whose estimate (a median over targets) lies ``CLOSE`` or more from ``analytic``
-    (n − k), i.e. the first t after the run of exact levels that contains the canonical t. ``values``: the swept
-    t, ascending; ``estimates``: one per t (None counts as not exact). None when the estimate stays exact to the
-    end of the sweep. This is the rule by which this project reads the dotted line of the paper's Fig.
-    fig:error-svd-tmid-lineplots-main ("the noise level at which the estimated ID begins to diverge from the
-    analytical ID"), and the one its figure draws."""
-    for t, d in zip(values, estimates):
-        if t >= t_canonical and (d is None or abs(d - analytic) >= CLOSE):
-            return t
-    return None
 
 
 def error_floor_level(

@@ -202,21 +202,25 @@ def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
 
 
 def t_bar_margins(res: dict) -> list[dict]:
-    """How clearly the t̄ sweep of ``interpolation.json`` picked each family's level: one row per family with
-    ``family``, ``t_bar`` (chosen), ``runner_up`` (the grid level with the next-lowest sweep median) and
-    ``margin``, the runner-up's sweep median over the chosen one's minus 1 (0.05 = 5 % higher; None for a
-    fixed t̄, where there is no sweep to compare)."""
+    """How clearly the t̄ sweep of ``interpolation.json`` picks each family's lowest-error level
+    (``lowest_error.t_bar``, chosen on the sweep's targets): one row per family with ``family``, ``t_bar`` (the
+    table's level), ``lowest_error`` (the lowest-error level), ``runner_up`` (the other grid level with the
+    lowest sweep median) and ``margin``, the runner-up's sweep median (``sweep.all``) over the lowest-error one's
+    minus 1 (0.05 = 5 % higher). ``lowest_error``, ``runner_up`` and ``margin`` are None where the family has no
+    lowest-error comparison or its sweep has a single level."""
     rows = []
     for f, e in res["families"].items():
         medians = {int(k): v for k, v in e["sweep"]["all"].items()}
-        ranked = sorted(medians, key=medians.get)
-        auto = len(ranked) > 1 and ranked[0] == e["t_bar"]
+        best = (e.get("lowest_error") or {}).get("t_bar")
+        others = sorted((t for t in medians if t != best), key=medians.get)
+        weighed = best in medians and bool(others)
         rows.append(
             {
                 "family": f,
                 "t_bar": e["t_bar"],
-                "runner_up": ranked[1] if auto else None,
-                "margin": medians[ranked[1]] / medians[ranked[0]] - 1 if auto and medians[ranked[0]] else None,
+                "lowest_error": best,
+                "runner_up": others[0] if weighed else None,
+                "margin": medians[others[0]] / medians[best] - 1 if weighed and medians[best] else None,
             }
         )
     return rows
@@ -280,7 +284,11 @@ def interp_verdicts(res: dict, robot: str) -> list[dict]:
 
 
 def sample_verdicts(res: dict, robot: str) -> list[dict]:
-    """The sample-quality goal on one arm's ``samples.json`` (paper: Table tab:size-sweep-compare, joint)."""
+    """The sample-quality goal on one arm's ``samples.json`` (paper: Table tab:size-sweep-compare, joint). The test
+    compares this run's median with the paper's value; the caveat says so, since the paper does not state which
+    statistic its table holds, and, where ``samples.json`` holds each family's ``statistics`` (median, mean,
+    90th percentile), on how many of the errors the paper's value lies above this run's mean and 90th percentile
+    as well, where this run's error is lower whichever of the three the table holds."""
     ratios = error_ratios("samples", res, robot)
     miss = [
         f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.1f} vs {r['paper']:g}{_UNIT[r['metric']]} "
@@ -288,6 +296,17 @@ def sample_verdicts(res: dict, robot: str) -> list[dict]:
         for r in ratios
         if r["ratio"] > FACTOR
     ]
+    caveat = (
+        "the test compares this run's median with the paper's value; Table tab:size-sweep-compare does not state "
+        "whether its values are medians, means or another statistic"
+    )
+    stats = [(r["paper"], (res["families"][r["family"]].get("statistics") or {}).get(r["metric"])) for r in ratios]
+    known = [(p, st) for p, st in stats if st is not None]
+    if known:
+        above = sum(p > max(st["median"], st["mean"], st["p90"]) for p, st in known)
+        caveat += (
+            f" (on {above} of {len(known)} errors the paper's value lies above this run's mean and 90th percentile too)"
+        )
     return [
         _verdict(
             "samples",
@@ -297,6 +316,7 @@ def sample_verdicts(res: dict, robot: str) -> list[dict]:
             len(ratios) - len(miss),
             len(ratios),
             miss,
+            caveat=caveat,
         )
     ]
 
@@ -326,21 +346,17 @@ def _set_aside(v: dict, res: dict, preset: str) -> dict:
     """``v`` with its ``status``: :data:`UNTESTABLE` for a size-ablation verdict resting on a family whose
     largest-N cell has not learned it (its caveat names them), :data:`TO_EXPLAIN` for a sample-error verdict
     with an error below 1 / ``FACTOR`` × the paper's (a smaller model far better than the paper's is a
-    difference to explain, not a reproduction); the sample verdicts also say that Table tab:size-sweep-compare
-    does not state its statistic."""
+    difference to explain, not a reproduction), named in its caveat."""
     status, caveat = "", v["caveat"]
     if v["section"] == "size_ablation" and v["caveat"]:
         status = UNTESTABLE.format(preset=preset)
     elif v["section"] == "samples" and v["holds"] is not None:
         low = [r for r in error_ratios("samples", res, v["robot"]) if r["ratio"] < 1 / FACTOR]
-        note = (
-            "this run's errors are medians; Table tab:size-sweep-compare and Appendix app:samples do not say "
-            "whether the paper's are medians or means"
-        )
+        note = ""
         if low and v["holds"]:  # a miss stays a miss; a pass with such an error is not counted as one
             status = TO_EXPLAIN
-            note += (
-                f"; {len(low)} error{'s are' if len(low) > 1 else ' is'} below 1/{FACTOR:g} of the paper's ("
+            note = (
+                f"{len(low)} error{'s are' if len(low) > 1 else ' is'} below 1/{FACTOR:g} of the paper's ("
                 + ", ".join(f"{_label(r['family'])} {_NAME[r['metric']]} ×{r['ratio']:.2f}" for r in low)
                 + ")"
             )

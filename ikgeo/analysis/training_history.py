@@ -67,6 +67,7 @@ from ikgeo.analysis.scorecard import (
     interp_verdicts,
     sample_verdicts,
 )
+from ikgeo.analysis.t_bar_rule import divergence_levels
 from ikgeo.code_keys import CodeTrace, current_fingerprints, fingerprint_of, missing, package_index
 from ikgeo.config import Preset
 from ikgeo.constraints import FAMILY_NAMES
@@ -144,11 +145,19 @@ def _reuse(preset: Preset, robot: str, step: int, seed: int):
         inp["sweep_targets"] == d_in["sweep_targets"],
         inp["refine"] == d_in["refine"],
         inp["t_bar_grid"] == grid,
+        not _levels_differ(out["interpolation"], out["intrinsic_dim"]),
     ]
     return out if all(same) else None
 
 
 STUDIES = ("samples", "intrinsic_dim", "interpolation")
+
+
+def _levels_differ(interpolation: dict, intrinsic_dim: dict) -> bool:
+    """Whether an interpolation result read its t̄ off another ID result than ``intrinsic_dim`` (the paper's rule,
+    :mod:`ikgeo.analysis.t_bar_rule`): then it must be measured again, even though its own key and code hold."""
+    levels = interpolation["params"].get("t_bar_levels")
+    return levels is not None and levels != divergence_levels(intrinsic_dim)
 
 
 def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
@@ -288,7 +297,12 @@ def run_history_study(
             records = {k: _current_code(robot.name, preset.name, k, current) for k in STUDIES if k not in kept}
             if reused is not None and all(records.values()):  # kept below, so that an extended run skips this step
                 res, code = {**reused, **res}, {**records, **code}
-        for name in [name for name in STUDIES if name not in res]:  # tens of minutes at cpu: say which study runs
+        for name in STUDIES:  # tens of minutes at cpu: say which study runs
+            if name == "interpolation" and name in res and _levels_differ(res[name], res["intrinsic_dim"]):
+                del res[name]  # its t̄ was read off another ID result than this checkpoint's
+                kept.pop(name, None)
+            if name in res:
+                continue
             bar.set_postfix_str(f"step {ck.step}: {name.replace('_', ' ')}")
             with CodeTrace() as trace:
                 if name == "samples":
@@ -299,7 +313,15 @@ def run_history_study(
                     )
                 else:
                     res[name] = interp_study.run_interpolation_study(
-                        robot, preset, seed=seed, model=tm, write=False, progress=False, **kw.get("interpolation", {})
+                        robot,
+                        preset,
+                        seed=seed,
+                        model=tm,
+                        id_result=res["intrinsic_dim"],
+                        lowest_error=False,
+                        write=False,
+                        progress=False,
+                        **kw.get("interpolation", {}),
                     )
             code[name] = fingerprint_of(loading.executed | trace.executed, index)
         if len(kept) < len(STUDIES):
@@ -353,6 +375,7 @@ def run_history_study(
             **{m: [(e["lin"].get(m) or {}).get("median") for e in ins] for m in ("pos_mm", "orn_deg")},
             "tau_med": [e["tau_med"] for e in ins],
             "rho_med": [e["rho_med"] for e in ins],
+            "nu_med": [e["nu_med"] for e in ins],
         }
     for res in per_step:
         out["verdicts"].append(

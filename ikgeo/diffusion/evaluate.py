@@ -15,7 +15,15 @@ from ikgeo.diffusion.schedule import Schedule
 from ikgeo.reference import paper_values
 from ikgeo.robots import Robot
 
-__all__ = ["sample_errors", "sample_targets", "samples_report", "start_noise", "target_errors", "target_row_errors"]
+__all__ = [
+    "error_statistics",
+    "sample_errors",
+    "sample_targets",
+    "samples_report",
+    "start_noise",
+    "target_errors",
+    "target_row_errors",
+]
 
 
 def start_noise(count: int, dim: int, seed: int, chunk: int = 4096) -> torch.Tensor:
@@ -63,6 +71,15 @@ def target_row_errors(robot: Robot, ev: data.Dataset, targets: np.ndarray, q: np
     return np.concatenate([ev.constraint(t).row_errors(robot, robot.wrap(qt)) for t, qt in zip(targets, q)])
 
 
+def error_statistics(errors: np.ndarray) -> dict | None:
+    """Median, mean and 90th percentile of the errors of one family's samples (the paper's tables do not say which
+    statistic they hold); None where the family leaves the quantity free (all NaN)."""
+    e = np.asarray(errors, dtype=float)
+    if np.isnan(e).all():
+        return None
+    return {"median": float(np.median(e)), "mean": float(np.mean(e)), "p90": float(np.percentile(e, 90))}
+
+
 def sample_errors(
     denoiser: torch.nn.Module,
     normalizer: Normalizer,
@@ -92,6 +109,7 @@ def sample_errors(
         out[fam] = {
             "pos_mm": None if np.isnan(pos).all() else float(np.median(pos)),
             "orn_deg": None if np.isnan(orn).all() else float(np.median(orn)),
+            "statistics": {"pos_mm": error_statistics(pos), "orn_deg": error_statistics(orn)},
             "samples": int(len(pos)),
             "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows))),
         }
@@ -103,7 +121,8 @@ def samples_report(
 ) -> dict:
     """The contents of ``results/<preset>/<robot>/samples.json`` for the trained model ``tm``: robot, preset,
     checkpoint_step, samples_per_target and per family ``pos_mm``, ``orn_deg`` (medians, mm / deg, None where
-    the family leaves it free), ``samples``, ``rows`` (:func:`sample_errors`) and the paper's jointly-trained
+    the family leaves it free), ``statistics`` (their median, mean and 90th percentile, :func:`error_statistics`),
+    ``samples``, ``rows`` (:func:`sample_errors`) and the paper's jointly-trained
     values ``paper_pos_mm``, ``paper_orn_deg`` (Table tab:size-sweep-compare)."""
 
     res = sample_errors(
@@ -129,6 +148,7 @@ def samples_report(
         report["families"][fam] = {
             "pos_mm": r["pos_mm"],
             "orn_deg": r["orn_deg"],
+            "statistics": r["statistics"],
             "samples": r["samples"],
             "paper_pos_mm": p["pos_mm"],
             "paper_orn_deg": p["orn_deg"],

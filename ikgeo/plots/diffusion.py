@@ -84,7 +84,7 @@ START_LABELS = {
 
 def sample_starts(result: dict, paper: dict) -> Figure:
     """Median sample error with 95 % bootstrap CIs per family for the measurements of
-    :mod:`ikgeo.analysis.model_study` (the kinds in ``START_LABELS``), beside the paper's jointly-trained value
+    :mod:`ikgeo.analysis.diffusion_study` (the kinds in ``START_LABELS``), beside the paper's jointly-trained value
     (black bar)."""
     robot = result["params"]["robot"]
     kinds = [k for k in START_LABELS if k in result["families"][FAMILY_NAMES[0]]]

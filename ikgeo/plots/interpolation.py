@@ -11,6 +11,7 @@ import matplotlib.ticker
 import numpy as np
 from matplotlib.figure import Figure
 
+from ikgeo.analysis.t_bar_rule import divergence_level
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.plots._style import _equal_scale, _log_axis, _panel_axes, robot_colour, shades
 from ikgeo.robots import ROBOTS, Robot
@@ -19,7 +20,9 @@ __all__ = ["interp_sweep", "interp_gap", "interp_paths", "se3_branch", "id_vs_in
 
 
 def interp_sweep(result: dict) -> Figure:
-    """Figure fig:interp-noise-ablation: median straight-line error vs t̄, one curve per separation percentile."""
+    """Figure fig:interp-noise-ablation: median straight-line error vs t̄, one curve per separation percentile; a
+    dotted line at the table's t̄ (which may lie between the grid's levels) and, where the file has the
+    lowest-error comparison, a dash-dotted line in the arm's colour at the lowest-error level."""
     robot = result["params"]["robot"]
     cols = shades(robot, len(result["params"]["percentiles"]))
     fig, axes = _panel_axes(f"{ROBOTS[robot].label}: error of decoded straight-line paths vs inversion level t̄")
@@ -29,7 +32,9 @@ def interp_sweep(result: dict) -> Figure:
         med = np.array(sw["median"])  # (grid, percentiles)
         for i, p in enumerate(result["params"]["percentiles"]):
             ax.plot(sw["t_bar"], med[:, i], color=cols[i], lw=1.2, label=f"{p:g}th pct")
-        ax.axvline(e["t_bar"], ls=":", color="0.4", lw=0.8)
+        ax.axvline(e["t_bar"], ls=":", color="0.3", lw=1.0, label="t̄ of the table")
+        if e.get("lowest_error"):
+            ax.axvline(e["lowest_error"]["t_bar"], ls="-.", color=robot_colour(robot), lw=0.9, label="lowest-error t̄")
         _log_axis(ax, "y")
         ax.set_title(FAMILIES[fam].label, fontsize=8)
         ax.set_xlabel("t̄")
@@ -115,9 +120,10 @@ def id_vs_interp(
     interp_result: dict | list[dict],
     families: Sequence[str] = ("plane", "position", "line+orientation", "se3"),
 ) -> Figure | None:
-    """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with the divergence
-    line. ``id_result`` / ``interp_result``: one robot's results, or lists of several robots' (overlaid in their
-    colours, as the paper draws both arms); None, and no figure, when ``id_result`` is None (no ID results)."""
+    """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with a dotted line
+    at the divergence level (:func:`ikgeo.analysis.t_bar_rule.divergence_level`: the t̄ of the interpolation
+    table under the paper's rule), none where Score-SVD† never leaves n − k. ``id_result`` / ``interp_result``:
+    one robot's results, or lists of several robots' (overlaid in their colours, as the paper draws both arms); None, and no figure, when ``id_result`` is None (no ID results)."""
     if id_result is None:
         return None
     id_results = id_result if isinstance(id_result, list) else [id_result]
@@ -132,12 +138,11 @@ def id_vs_interp(
             tv = np.array(s["values"])
             d = s["families"][fam]
             analytic = id_res["families"][fam]["analytic_id"]
-            dag = np.array([r["median"] for r in d["score_svd_dagger"]])
+            dag = [r["median"] for r in d["score_svd_dagger"]]
             axes[0, j].plot(tv, [analytic] * len(tv), ls="--", color=col, lw=1)
             axes[0, j].plot(tv, [r["median"] for r in d["score_svd"]], ls=":", color=col, lw=1.3)
             axes[0, j].plot(tv, dag, ls="-", color=col, lw=1.8, label=ROBOTS[robot].label)
-            ok_low = np.flatnonzero((tv >= id_res["params"]["t"]) & (np.abs(dag - analytic) >= 0.5))
-            diverge = tv[ok_low[0]] if len(ok_low) else None
+            diverge = divergence_level(s["values"], dag, analytic, id_res["params"]["t"])  # the table's t̄
             e = interp_res["families"][fam]
             med = np.array(e["sweep"]["median"])
             for i in range(med.shape[1]):

@@ -1,18 +1,20 @@
 """What the trained-model page (``notebooks/diffusion.md``) says: the set-up paragraph, the sentences under the
-learning curves, the sample-error table against the paper and its verdict, what the training-target, exact and
-renoised starts show, and the per-row error table, all from ``diffusion.json``
-(:mod:`ikgeo.analysis.model_study`)."""
+learning curves, the sample-error table against the paper (this run's median, mean and 90th percentile, since the
+paper does not state its statistic), where the paper's values lie among them, the comparison of medians, what the
+training-target, exact and renoised starts show, and the per-row error table, all from ``diffusion.json``
+(:mod:`ikgeo.analysis.diffusion_study`)."""
 
 from __future__ import annotations
 
 import json
+import math
 
 from ikgeo.analysis.scorecard import FACTOR
 from ikgeo.constraints import FAMILIES
 from ikgeo.paths import run_dir
 from ikgeo.presets import get_preset
 from ikgeo.reference import paper_values
-from ikgeo.report._format import markdown_table, median_versus
+from ikgeo.report._format import markdown_table, word_list
 from ikgeo.robots import ROBOTS, load_robot
 
 __all__ = [
@@ -20,6 +22,8 @@ __all__ = [
     "learning_curve_paragraphs",
     "paper_agreement_paragraph",
     "paper_errors",
+    "paper_placement",
+    "paper_statistic_paragraph",
     "roll_paragraphs",
     "row_error_table",
     "run_meta",
@@ -28,6 +32,8 @@ __all__ = [
 ]
 
 _METRICS = ("pos_mm", "orn_deg")
+_METRIC_LABELS = {"pos_mm": "position [mm]", "orn_deg": "orientation [°]"}
+_STATISTICS = {"median": "median", "mean": "mean", "p90": "90th percentile"}  # this run's, beside the paper's
 
 
 def paper_errors(robot: str) -> dict:
@@ -122,54 +128,136 @@ def learning_curve_paragraphs(result: dict, paper: dict) -> list[str]:
     return [] if len(steps) else ["No held-out evaluations were logged for this checkpoint."]
 
 
-def sample_error_table(result: dict, paper: dict) -> str:
-    """The held-out sample-error table: per family its intrinsic dimension and, per metric, *paper / median
-    [95 % CI] (×ratio)* (:func:`ikgeo.report._format.median_versus`)."""
-    n = load_robot(result["params"]["robot"]).n
-    rows = [
-        [
-            FAMILIES[f].label,
-            f"{n - e['k']}",
-            median_versus(e["heldout"]["pos_mm"], paper[f]["pos_mm"]),
-            median_versus(e["heldout"]["orn_deg"], paper[f]["orn_deg"]),
-        ]
+def paper_placement(run: dict, paper: float) -> tuple[str, str]:
+    """Where the paper's value lies among this run's statistics (``run``: one held-out entry of ``diffusion.json``
+    with ``median``, ``mean`` and ``p90``, all positive): ``(where, nearest)``, where "above all three", "below
+    all three" or "between the <lower> and the <higher>" of the two that enclose it, and nearest the one closest
+    to it in ratio (|log(paper ÷ statistic)| least), each statistic by its name in words."""
+    order = sorted(_STATISTICS, key=lambda k: run[k])
+    nearest = _STATISTICS[min(order, key=lambda k: abs(math.log(paper / run[k])))]
+    if paper > run[order[-1]]:
+        return "above all three", nearest
+    if paper < run[order[0]]:
+        return "below all three", nearest
+    low = 0 if paper < run[order[1]] else 1
+    return f"between the {_STATISTICS[order[low]]} and the {_STATISTICS[order[low + 1]]}", nearest
+
+
+def _compared(result: dict, paper: dict) -> list[tuple[str, str, dict, float]]:
+    """(family, metric, held-out entry, paper's value) for every error both this run and the paper report."""
+    return [
+        (f, metric, e["heldout"][metric], paper[f][metric])
         for f, e in result["families"].items()
+        for metric in _METRICS
+        if e["heldout"][metric] is not None and paper[f][metric] is not None
     ]
-    return markdown_table(["constraint", "ID", "position [mm]", "orientation [°]"], rows)
+
+
+def sample_error_table(result: dict, paper: dict) -> str:
+    """The held-out sample-error table: one row per family and error it constrains, with its intrinsic dimension,
+    the paper's value ("–" where not reported), this run's median [95 % CI], mean and 90th percentile, the median
+    ÷ the paper's value and where the paper's value lies among the three (:func:`paper_placement`)."""
+    n = load_robot(result["params"]["robot"]).n
+    rows = []
+    for f, e in result["families"].items():
+        for metric in _METRICS:
+            d, p = e["heldout"][metric], paper[f][metric]
+            if d is None:
+                continue
+            where, nearest = paper_placement(d, p) if p is not None else ("–", "")
+            rows.append(
+                [
+                    FAMILIES[f].label,
+                    f"{n - e['k']}",
+                    _METRIC_LABELS[metric],
+                    "–" if p is None else f"{p:g}",
+                    f"{d['median']:.1f} [{d['ci_low']:.1f}, {d['ci_high']:.1f}]",
+                    f"{d['mean']:.1f}",
+                    f"{d['p90']:.1f}",
+                    "–" if p is None else f"×{d['median'] / p:.2f}",
+                    where + (f", nearest the {nearest}" if nearest else ""),
+                ]
+            )
+    return markdown_table(
+        [
+            "constraint",
+            "ID",
+            "error",
+            "paper",
+            "median [95 % CI]",
+            "mean",
+            "90th percentile",
+            "median ÷ paper",
+            "the paper's value lies",
+        ],
+        rows,
+    )
+
+
+def paper_statistic_paragraph(result: dict, paper: dict) -> str:
+    """That the paper does not state its table's statistic; how many of its values lie above, between and below
+    this run's median, mean and 90th percentile (:func:`paper_placement`), and nearest which of them; and that the
+    comparison below, like the scorecard's verdict, takes this run's median."""
+    label = ROBOTS[result["params"]["robot"]].label
+    placed = [paper_placement(d, p) for _, _, d, p in _compared(result, paper)]
+    if not placed:
+        return f"The paper reports no sample errors for the {label}."
+    above = sum(w == "above all three" for w, _ in placed)
+    below = sum(w == "below all three" for w, _ in placed)
+    counts = [sum(n == name for _, n in placed) for name in _STATISTICS.values()]
+    nearest = [f"{name} for {c}" for name, c in zip(_STATISTICS.values(), counts)]
+    text = (
+        "Table tab:size-sweep-compare does not state whether its values are medians, means or another statistic. "
+        f"Of its {len(placed)} values for the {label}, {above} lie above this run's median, mean and 90th "
+        f"percentile alike, {len(placed) - above - below} between two of them and {below} below all three. "
+    )
+    if above:
+        text += "Where the paper's value lies above all three, this run's error is lower whichever of them it holds. "
+    if below:
+        text += "Where it lies below all three, this run's error is higher whichever of them it holds. "
+    return (
+        text + "In ratio, it lies nearest this run's " + word_list([f"{nearest[0]} of them", *nearest[1:]]) + ". The "
+        "count below and the scorecard's verdict compare this run's median with the paper's value, so they treat "
+        "the paper's values as medians."
+    )
 
 
 def paper_agreement_paragraph(result: dict, paper: dict) -> str:
     """How many held-out medians lie within ``FACTOR``× of the paper's, the misses named with their value and
-    ratio, and for which of them ``FACTOR``× the paper's value lies inside the 95 % interval."""
-    fams, label = result["families"], ROBOTS[result["params"]["robot"]].label
-    misses, undecided = [], []
-    for f, e in fams.items():
-        for metric, unit in (("pos_mm", " mm"), ("orn_deg", "°")):
-            d, p = e["heldout"][metric], paper[f][metric]
-            if d is None or p is None or d["median"] <= FACTOR * p:
-                continue
-            misses.append(
-                f"{FAMILIES[f].label} {'position' if metric == 'pos_mm' else 'orientation'} "
-                f"({d['median']:.1f}{unit}, {d['median'] / p:.2f}×)"
-            )
-            if d["ci_low"] <= FACTOR * p:
-                undecided.append(FAMILIES[f].label)
-    n_vals = sum(fams[f]["heldout"][mt] is not None and paper[f][mt] is not None for f in fams for mt in _METRICS)
+    ratio, for which of them ``FACTOR``× the paper's value lies inside the 95 % interval, and the medians below
+    1 / ``FACTOR`` of the paper's, named as differences to explain rather than agreement."""
+    label = ROBOTS[result["params"]["robot"]].label
+    compared = _compared(result, paper)
+    misses, undecided, low = [], [], []
+    for f, metric, d, p in compared:
+        name = f"{FAMILIES[f].label} {'position' if metric == 'pos_mm' else 'orientation'}"
+        if d["median"] < p / FACTOR:
+            low.append(f"{name} ×{d['median'] / p:.2f}")
+        if d["median"] <= FACTOR * p:
+            continue
+        misses.append(f"{name} ({d['median']:.1f}{' mm' if metric == 'pos_mm' else '°'}, {d['median'] / p:.2f}×)")
+        if d["ci_low"] <= FACTOR * p:
+            undecided.append(FAMILIES[f].label)
+    n_vals = len(compared)
+    if not n_vals:
+        return f"The paper reports no sample errors for the {label}."
     if not misses:
-        return (
-            f"All {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's."
-            if n_vals
-            else f"The paper reports no sample errors for the {label}."
+        text = f"All {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's."
+    else:
+        text = (
+            f"{n_vals - len(misses)} of {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's; "
+            f"{len(misses)} are not: " + "; ".join(misses) + "."
         )
-    text = (
-        f"{n_vals - len(misses)} of {n_vals} medians of the {label} are within {FACTOR:g}× of the paper's; "
-        f"{len(misses)} are not: " + "; ".join(misses) + "."
-    )
     if undecided:
         text += (
             " For " + ", ".join(sorted(set(undecided))) + f" {FACTOR:g}× the paper's value lies inside the 95 % "
             f"interval, so with this many targets the miss cannot be told apart from a value just within "
             f"{FACTOR:g}×."
+        )
+    if low:
+        text += (
+            f" {len(low)} of them lie below 1/{FACTOR:g} of the paper's (" + ", ".join(low) + "): an error that "
+            "much lower than the paper's is a difference to explain, not agreement with it."
         )
     return text
 

@@ -1,18 +1,28 @@
-"""What the interpolation page says: its parameter checks, tables and sentences, computed from one arm's
-``interpolation.json`` (:func:`ikgeo.analysis.interp_study.run_interpolation_study`)."""
+"""What the interpolation page says: its tables and sentences, computed from one arm's ``interpolation.json``
+(:func:`ikgeo.analysis.interp_study.run_interpolation_study`): the rule behind each family's t̄, how clearly the
+lowest-error level wins its sweep, the two levels compared on the held-out targets, the accuracy and sensitivity
+tables against the paper's, and the section's claims."""
 
 from __future__ import annotations
 
+from statistics import median
+
+import numpy as np
+
+from ikgeo.analysis.paper_statements import _inside
 from ikgeo.analysis.scorecard import FACTOR, RHO_GAP, error_ratios, interp_verdicts, t_bar_margins
+from ikgeo.analysis.t_bar_rule import CLOSE
 from ikgeo.constraints import FAMILIES
 from ikgeo.paths import results_dir
-from ikgeo.reference import paper_values
+from ikgeo.reference import paper_reference, paper_values
 from ikgeo.report._format import markdown_table, median_versus, verdict_table, versus, word_list
 from ikgeo.robots import ROBOTS
 
 __all__ = [
-    "check_parameters",
+    "rule_sentence",
     "t_bar_paragraphs",
+    "levels_comparison_table",
+    "levels_comparison_sentence",
     "accuracy_table",
     "accuracy_sentence",
     "sensitivity_table",
@@ -21,17 +31,8 @@ __all__ = [
     "claims_table",
 ]
 
-_TIE = 0.02  # a runner-up t̄ whose sweep median is within this fraction of the chosen one's is a tie
+_TIE = 0.02  # a runner-up t̄ whose sweep median is within this fraction of the lowest-error one's is a tie
 _METRIC_NAMES = {"pos_mm": "position", "orn_deg": "orientation"}
-
-
-def check_parameters(targets: int, sweep_targets: int, seed: int) -> None:
-    """Raise ValueError for ``targets`` or ``sweep_targets`` that is not an integer ≥ 1, or a ``seed`` that is not
-    an integer ≥ 0 (the page's checks that
-    :func:`~ikgeo.analysis.interp_study.run_interpolation_study` does not make)."""
-    for name, value, low in (("targets", targets, 1), ("sweep_targets", sweep_targets, 1), ("seed", seed, 0)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
-            raise ValueError(f"{name} must be an integer ≥ {low}, got {value!r}")
 
 
 def _label(family: str) -> str:
@@ -42,47 +43,217 @@ def _margin(m: dict) -> str:
     return f"+{100 * m['margin']:.1f} %"
 
 
-def _margins_table(margins: list[dict]) -> str:
-    rows = [[_label(m["family"]), m["t_bar"], m["runner_up"], _margin(m)] for m in margins if m["margin"] is not None]
-    return markdown_table(["constraint", "chosen t̄", "runner-up", "runner-up's median"], rows)
+def _rule(result: dict) -> bool:
+    """Whether the table's t̄ is the paper's rule (the divergence level), not one fixed level."""
+    return result["params"]["t_bar"] == "divergence"
+
+
+def _table_level(result: dict, family: str) -> str:
+    """The table's t̄ of ``family`` as a cell: the level, marked where the ID estimate never departs (T − 1)."""
+    e = result["families"][family]
+    return f"{e['t_bar']} (T − 1)" if _rule(result) and e.get("divergence") is None else str(e["t_bar"])
+
+
+def rule_sentence(result: dict) -> str:
+    """The sentence saying where each family's t̄ comes from: the divergence rule read off the ID study (with the
+    families where Score-SVD† never departs, which use T − 1), or a fixed level, so that there is no rule."""
+    p = result["params"]
+    if not _rule(result):
+        return f"t̄ is fixed at {p['t_bar']} for every family, so there is no rule to apply."
+    never = [f for f, e in result["families"].items() if e.get("divergence") is None]
+    text = (
+        f"Each family's t̄ is the first level of the ID study's t sweep (checkpoint step {p['id_checkpoint_step']}), "
+        f"at or above its canonical t = {p['id_t']}, whose Score-SVD† median lies {CLOSE:g} or more from n − k."
+    )
+    if never:
+        levels = word_list(f"{_label(f)} (t̄ = {result['families'][f]['t_bar']})" for f in never)
+        text += f" Where the estimate stays at n − k to the end of the sweep the table uses T − 1: {levels}."
+    return text
+
+
+def _margins_table(result: dict, margins: list[dict]) -> str:
+    rows = [
+        [
+            _label(m["family"]),
+            _table_level(result, m["family"]),
+            m["lowest_error"],
+            m["runner_up"],
+            _margin(m),
+        ]
+        for m in margins
+        if m["margin"] is not None
+    ]
+    return markdown_table(
+        ["constraint", "t̄ of the table", "lowest-error t̄", "runner-up", "runner-up's sweep median"], rows
+    )
 
 
 def _ties_sentence(margins: list[dict]) -> str:
     ties = [
-        f"{_label(m['family'])} ({m['t_bar']} over {m['runner_up']}, {_margin(m)})"
+        f"{_label(m['family'])} ({m['lowest_error']} over {m['runner_up']}, {_margin(m)})"
         for m in margins
         if m["margin"] is not None and m["margin"] < _TIE
     ]
     return (
-        f"Within 2 %, i.e. ties: {word_list(ties)}."
+        f"Within {100 * _TIE:g} %, i.e. ties: {word_list(ties)}."
         if ties
-        else "Every chosen level beats its runner-up by 2 % or more."
+        else f"Every lowest-error level beats its runner-up by {100 * _TIE:g} % or more."
     )
 
 
 def t_bar_paragraphs(result: dict) -> list[str]:
-    """How clearly the sweep chose each family's t̄ (:func:`~ikgeo.analysis.scorecard.t_bar_margins`): the table
-    of the runner-up levels and the sentence naming the ties; for a fixed t̄, the one sentence saying so."""
-    t_bar = result["params"]["t_bar"]
-    if t_bar != "auto":
-        return [f"t̄ was fixed at {t_bar} for every family, so there is no choice to weigh."]
+    """Where each family's t̄ comes from (:func:`rule_sentence`), then how clearly the sweep picks the
+    lowest-error level (:func:`~ikgeo.analysis.scorecard.t_bar_margins`): the table of each family's table t̄,
+    lowest-error t̄, runner-up and margin, and the sentence naming the ties; without a lowest-error comparison in
+    the file, a sentence saying so in their place."""
     margins = t_bar_margins(result)
-    return [_margins_table(margins), _ties_sentence(margins)]
+    if all(m["margin"] is None for m in margins):
+        return [
+            rule_sentence(result),
+            "This results file has no lowest-error comparison, so there is no margin to weigh.",
+        ]
+    return [rule_sentence(result), _margins_table(result, margins), _ties_sentence(margins)]
+
+
+def _compared(result: dict) -> dict[str, dict]:
+    """family → its ``lowest_error`` entry, for the families that have one."""
+    return {f: e["lowest_error"] for f, e in result["families"].items() if e.get("lowest_error")}
+
+
+def _cell(pair: tuple[dict | None, dict | None]) -> str:
+    """Two ``{median, ci_low, ci_high}`` entries (table level, lowest-error level) as "a [lo, hi] → b [lo, hi]"."""
+    if pair[0] is None and pair[1] is None:
+        return "–"
+    return " → ".join("–" if x is None else f"{x['median']:.2f} [{x['ci_low']:.2f}, {x['ci_high']:.2f}]" for x in pair)
+
+
+def _arrow(a: float | None, b: float | None, digits: int) -> str:
+    return " → ".join("–" if x is None else f"{x:.{digits}f}" for x in (a, b))
+
+
+def levels_comparison_table(result: dict) -> str:
+    """Markdown table, one row per family with a lowest-error comparison, on its held-out report targets only:
+    t̄, the median straight-line position and orientation errors with their CIs, ρ_med, ν_med and the median
+    latent separation ‖x_b − x_a‖, each as *table's level → lowest-error level*; a sentence in its place where the
+    file has no lowest-error comparison."""
+    compared = _compared(result)
+    if not compared:
+        return "*This results file has no lowest-error comparison (the study ran with `lowest_error` off).*"
+    rows = []
+    for f, low in compared.items():
+        tab = low["at_table_t_bar"]
+        rows.append(
+            [
+                _label(f),
+                low["report_targets"],
+                f"{result['families'][f]['t_bar']} → {low['t_bar']}",
+                _cell((tab["lin"]["pos_mm"], low["lin"]["pos_mm"])),
+                _cell((tab["lin"]["orn_deg"], low["lin"]["orn_deg"])),
+                _arrow(tab["rho_med"], low["rho_med"], 3),
+                _arrow(tab["nu_med"], low["nu_med"], 2),
+                _arrow(tab["latent_distance_med"], low["latent_distance_med"], 2),
+            ]
+        )
+    return markdown_table(
+        ["constraint", "targets", "t̄", "pos lin [mm]", "orn lin [°]", "ρ_med", "ν_med", "‖x_b − x_a‖ med"], rows
+    )
+
+
+def _ratio(a: float | None, b: float | None) -> float | None:
+    return b / a if a and b is not None else None
+
+
+def levels_comparison_sentence(result: dict) -> str:
+    """What the two levels' numbers on the held-out targets say about ν: on how many families whose levels differ
+    ν_med is larger at the lowest-error level, on how many of those the latent separation is larger too, the
+    median factors of ν_med, ‖x_b − x_a‖ and ρ_med from the table's level to the lowest-error one, and whether
+    the change in ν follows the separation or ρ (ν = ‖x_b − x_a‖·ρ); then how many ν_med lie in the paper's
+    per-condition range at each level, and which families lie outside it at both levels (where the level does not
+    explain it) or at the lowest-error level only. Empty where the file has no lowest-error comparison."""
+    compared = _compared(result)
+    if not compared:
+        return ""
+    fams = result["families"]
+    same = [f for f, low in compared.items() if low["t_bar"] == fams[f]["t_bar"]]
+    differ = [f for f in compared if f not in same]
+    parts = []
+    if same:
+        parts.append(f"The two levels coincide on {word_list(map(_label, same))}: one measurement, shown twice.")
+    if differ:
+        tab = {f: compared[f]["at_table_t_bar"] for f in differ}
+        larger = [f for f in differ if compared[f]["nu_med"] > tab[f]["nu_med"]]
+        with_sep = [f for f in larger if compared[f]["latent_distance_med"] > tab[f]["latent_distance_med"]]
+        text = (
+            f"Where the two levels differ, ν_med is larger at the lowest-error level on {len(larger)} of "
+            f"{len(differ)} families"
+        )
+        text += f" ({word_list(map(_label, larger))})" if larger else ""
+        text += (
+            f", and the median latent separation ‖x_b − x_a‖ is larger too on {len(with_sep)} of those."
+            if larger
+            else "."
+        )
+        parts.append(text)
+        factors = {
+            key: [r for r in (_ratio(tab[f][key], compared[f][key]) for f in differ) if r is not None and r > 0]
+            for key in ("nu_med", "latent_distance_med", "rho_med")
+        }
+        if all(factors.values()):
+            nu_f, sep_f, rho_f = (median(factors[k]) for k in ("nu_med", "latent_distance_med", "rho_med"))
+            source = (
+                "the latent separation more than the decoder's sensitivity ρ"
+                if abs(np.log(sep_f)) >= abs(np.log(rho_f))
+                else "the decoder's sensitivity ρ more than the latent separation"
+            )
+            parts.append(
+                f"From the table's level to the lowest-error level ν_med changes by a median ×{nu_f:.2f}, the "
+                f"separation by ×{sep_f:.2f} and ρ_med by ×{rho_f:.2f}: since ν = ‖x_b − x_a‖·ρ, the change in ν "
+                f"follows {source}."
+            )
+    bounds = paper_reference()["interpolation_statements"]["nu_range"]
+    n = len(compared)
+    at_table = sum(_inside(low["at_table_t_bar"]["nu_med"], bounds) for low in compared.values())
+    at_low = sum(_inside(low["nu_med"], bounds) for low in compared.values())
+    pooled = paper_reference()["interpolation_statements"]["nu_pooled_median"]
+    med_table = median(low["at_table_t_bar"]["nu_med"] for low in compared.values())
+    med_low = median(low["nu_med"] for low in compared.values())
+    parts.append(
+        f"On these targets ν_med lies in the paper's per-condition range {bounds[0]:g}–{bounds[1]:g} on {at_table} "
+        f"of {n} families at the table's level and on {at_low} of {n} at the lowest-error level; its median over "
+        f"the families is {med_table:.2f} at the table's level and {med_low:.2f} at the lowest-error level (the "
+        f"paper's over both arms: {pooled:g})."
+    )
+    outside = [f for f, low in compared.items() if not _inside(low["nu_med"], bounds)]
+    both = [f for f in outside if not _inside(compared[f]["at_table_t_bar"]["nu_med"], bounds)]
+    only_low = [f for f in outside if f not in both]
+    if both:
+        parts.append(
+            f"{word_list(map(_label, both))} {'lies' if len(both) == 1 else 'lie'} outside the range at both "
+            "levels, so there the choice of level does not explain ν_med outside the paper's range."
+        )
+    if only_low:
+        parts.append(
+            f"{word_list(map(_label, only_low))} {'lies' if len(only_low) == 1 else 'lie'} outside it at the "
+            "lowest-error level only."
+        )
+    return " ".join(parts)
 
 
 def accuracy_table(result: dict, robot: str) -> str:
-    """Markdown table, one row per family: the chosen t̄ and the median position and orientation errors of the
-    straight (lin) and great-circle (sph) paths with their CIs, beside the paper's (Table tab:interp-full)."""
+    """Markdown table, one row per family: the table's t̄ (its header says which: where the ID estimate departs,
+    or fixed) and the median position and orientation errors of the straight (lin) and great-circle (sph) paths
+    with their CIs, beside the paper's (Table tab:interp-full)."""
     ref = paper_values("interpolation_errors", robot)
     rows = []
     for fam, e in result["families"].items():
-        row = [_label(fam), e["t_bar"]]
+        row = [_label(fam), _table_level(result, fam)]
         for metric in ("pos_mm", "orn_deg"):
             for path in ("lin", "sph"):
                 paper = ref[fam][path].get(metric)  # [value, low, high] of Table tab:interp-full, or None
                 row.append(median_versus(e[path][metric], None if paper is None else paper[0], digits=2))
         rows.append(row)
-    return markdown_table(["constraint", "t̄", "pos lin [mm]", "pos sph [mm]", "orn lin [°]", "orn sph [°]"], rows)
+    level = "t̄ (ID departs)" if _rule(result) else "t̄ (fixed)"
+    return markdown_table(["constraint", level, "pos lin [mm]", "pos sph [mm]", "orn lin [°]", "orn sph [°]"], rows)
 
 
 def accuracy_sentence(result: dict, robot: str) -> str:

@@ -21,19 +21,27 @@ from ikgeo.analysis.scorecard import (
 )
 from ikgeo.analysis.size_ablation import UNDERTRAINED_RATIO
 from ikgeo.constraints import FAMILIES
-from ikgeo.presets import get_preset
 from ikgeo.reference import paper_reference
 from ikgeo.report._format import markdown_table, word_list
 from ikgeo.robots import ROBOTS
 
-__all__ = ["dotted_line_note", "fig2_table", "nu_notes", "nu_table", "set_aside_notes", "undertrained_table"]
+__all__ = [
+    "dotted_line_note",
+    "fig2_table",
+    "nu_notes",
+    "nu_table",
+    "set_aside_notes",
+    "t_bar_test",
+    "undertrained_table",
+]
 
 
 def nu_table(interp_results: Sequence[dict | None], robots: Sequence[str]) -> str:
     """The evidence for the ν contradiction: one row per arm and condition (:func:`ikgeo.analysis.scorecard.nu_rows`)
     with t̄, ν_med beside the paper's (bold where outside the paper's per-condition range), and the two factors of
-    ν = ρ ‖x_b − x_a‖: ρ_med and ν_med / ρ_med (the typical latent separation) beside the paper's; '' when no arm
-    has an ``interpolation.json``."""
+    ν = ρ ‖x_b − x_a‖: ρ_med and ν_med / ρ_med (the typical latent separation) beside the paper's, and ν_med at the
+    lowest-error level beside the paper's level on the held-out targets; '' when no arm has an
+    ``interpolation.json``."""
     lo, hi = paper_reference()["interpolation_statements"]["nu_range"]
     rows = []
     for robot, res in zip(robots, interp_results):
@@ -49,6 +57,7 @@ def nu_table(interp_results: Sequence[dict | None], robots: Sequence[str]) -> st
                     f"{_num(r['paper_nu'], 2)} / {nu}",
                     f"{_num(r['paper_rho'], 3)} / {_num(r['rho'], 3)}",
                     f"{_num(r['paper_sep'], 2)} / {_num(r['sep'], 2)}",
+                    _lowest_cell(r["lowest"]),
                 ]
             )
     if not rows:
@@ -61,9 +70,17 @@ def nu_table(interp_results: Sequence[dict | None], robots: Sequence[str]) -> st
             f"ν_med: paper / here (range {lo:g}–{hi:g})",
             "ρ_med: paper / here",
             "ν_med / ρ_med: paper / here",
+            "lowest-error t̄: ν_med at the paper's t̄ → there (held-out targets)",
         ],
         rows,
     )
+
+
+def _lowest_cell(low: dict | None) -> str:
+    """One condition's lowest-error comparison as "t̄: ν at the paper's level → ν there", "–" without one."""
+    if low is None:
+        return "–"
+    return f"{low['t_bar']}: {low['table_nu']:.2f} → {low['nu']:.2f}"
 
 
 def _num(v: float | None, digits: int) -> str:
@@ -71,72 +88,117 @@ def _num(v: float | None, digits: int) -> str:
     return "–" if v is None else f"{v:.{digits}f}"
 
 
-def nu_notes(
-    id_results: Sequence[dict | None], interp_results: Sequence[dict | None], robots: Sequence[str], preset: str
-) -> list[str]:
-    """The paragraphs on where this run's ν contradicts the paper (Section sec:interpolation: per-condition ν_med
-    in 0.03–1.45, median 0.82) and its likeliest cause, computed from the arms' results files: how many
-    conditions lie above the range, the median over conditions against the paper's, how much of the gap ρ_med
-    and the latent separation ν_med / ρ_med each carry, the t̄ the study used and the levels where Score-SVD†
-    leaves n − k (:func:`ikgeo.analysis.scorecard.fig2_levels`). One sentence when ν agrees with the paper (no
-    condition above the range, the median within ``FACTOR``×); empty when no arm has an ``interpolation.json``."""
+def nu_notes(interp_results: Sequence[dict | None], robots: Sequence[str]) -> list[str]:
+    """The paragraphs on ν (Section sec:interpolation: per-condition ν_med in 0.03–1.45, median 0.82) at the
+    paper's t̄, computed from the arms' results files: one sentence when ν agrees with the paper (no condition above
+    the range, the median within ``FACTOR``×); else how many conditions lie above the range, the median over
+    conditions against the paper's, and how much of the gap ρ_med and the latent separation ‖x_b − x_a‖ each carry.
+    Then the test of the inversion level as its cause (:func:`t_bar_test`). Empty when no arm has an
+    ``interpolation.json``."""
     st = paper_reference()["interpolation_statements"]
     lo, hi = st["nu_range"]
-    rows = [
-        r
-        for robot, res in zip(robots, interp_results)
-        if res is not None
-        for r in nu_rows(res, robot)
-        if r["nu"] is not None
-    ]
+    rows = _nu_rows(interp_results, robots)
     if not rows:
         return []
     nu = float(np.median([r["nu"] for r in rows]))
     above = [r for r in rows if not r["inside"] and r["nu"] > hi]
     if not above and abs(np.log(nu / st["nu_pooled_median"])) <= np.log(FACTOR):
         return [
-            f"Here ν_med stays within the paper's per-condition range ({lo:g}–{hi:g}) on every condition, and its "
-            f"median over them, {nu:.2f}, is within {FACTOR:g}× of the paper's {st['nu_pooled_median']:g} "
-            "(Section sec:interpolation)."
+            f"At the paper's t̄, ν_med stays within the paper's per-condition range ({lo:g}–{hi:g}) on every "
+            f"condition, and its median over them, {nu:.2f}, is within {FACTOR:g}× of the paper's "
+            f"{st['nu_pooled_median']:g} (Section sec:interpolation).",
+            *t_bar_test(rows),
         ]
     both = [r for r in rows if r["paper_rho"] and r["paper_sep"] and r["sep"] is not None]
     rho_x = float(np.median([r["rho"] / r["paper_rho"] for r in both]))
     sep_x = float(np.median([r["sep"] / r["paper_sep"] for r in both]))
     rho_low = sum(r["rho"] < r["paper_rho"] for r in both)
     sep_low = sum(r["sep"] < r["paper_sep"] for r in both)
-    T = get_preset(preset).diffusion.T
-    deepest = [r for r in rows if r["t_bar"] == T - 1]
-    levels = sorted({r["t_bar"] for r in rows})
-    leaves = [
-        r["divergence"]
-        for i, j in zip(id_results, interp_results)
-        if i is not None and j is not None
-        for r in fig2_levels(i, j)
-        if r["divergence"] is not None
-    ]
-    where = f", here t = {min(leaves)}–{max(leaves)} (the table of levels above)" if leaves else ""
     return [
         f"**This run contradicts the paper on ν.** The paper puts the per-condition median ν_med between {lo:g} and "
         f"{hi:g} rad per unit α, with a median of {st['nu_pooled_median']:g} over the conditions of both arms "
-        f"(Section sec:interpolation). Here ν_med lies above {hi:g} on {len(above)} of {len(rows)} conditions, "
-        f"and its median over them is {nu:.2f}, {nu / st['nu_pooled_median']:.1f}× the paper's. The table below "
-        "sets each condition beside the paper's Table tab:sensitivity.",
+        f"(Section sec:interpolation). Here, at the paper's t̄, ν_med lies above {hi:g} on {len(above)} of "
+        f"{len(rows)} conditions, and its median over them is {nu:.2f}, {nu / st['nu_pooled_median']:.1f}× the "
+        "paper's. The table below sets each condition beside the paper's Table tab:sensitivity.",
         "Since ν = ρ ‖x_b − x_a‖ at every point of a path, the gap splits into two factors: over the conditions "
         f"(the median of the per-condition ratios), ρ_med is {rho_x:.2f}× the paper's, and ν_med / ρ_med, which "
-        f"stands for the latent distance between the two endpoints, is {sep_x:.2f}× the paper's. The likeliest "
-        "cause is the inversion level. This study inverts the endpoints to the t̄ of lowest decoded error on its "
-        f"sweep targets, which is t̄ = {T - 1} of T = {T} (full inversion) on {len(deepest)} of {len(rows)} "
-        f"conditions (levels used: {', '.join(map(str, levels))}), while the paper places t̄ where the ID "
-        f"estimate begins to diverge from n − k, a lower level{where}. The deeper the inversion, the closer the "
-        "latents come to the Gaussian prior, and the further apart two endpoints lie in it: that raises ν "
-        "through ‖x_b − x_a‖ even at equal ρ. The factors are not uniform, though: ρ_med lies below the paper's "
-        f"on {rho_low} and ν_med / ρ_med on {sep_low} of the {len(both)} conditions, so the stored results "
-        "support this cause in the median over conditions, not condition by condition.",
-        "The stored results cannot test this further: the t̄ sweep of `interpolation.json` keeps the path errors "
-        "at each level but neither ρ, ν nor ‖x_b − x_a‖, which are measured at the chosen t̄ only. Testing it "
-        "needs ρ and ν measured by the interpolation study at the level where each condition's Score-SVD† "
-        "leaves n − k (the paper's rule for t̄).",
+        f"stands for the latent distance between the two endpoints, is {sep_x:.2f}× the paper's; ρ_med lies below "
+        f"the paper's on {rho_low} and ν_med / ρ_med on {sep_low} of the {len(both)} conditions.",
+        *t_bar_test(rows),
     ]
+
+
+def _nu_rows(interp_results: Sequence[dict | None], robots: Sequence[str]) -> list[dict]:
+    """:func:`ikgeo.analysis.scorecard.nu_rows` of every arm with an ``interpolation.json``, where ν is measured."""
+    return [
+        r
+        for robot, res in zip(robots, interp_results)
+        if res is not None
+        for r in nu_rows(res, robot)
+        if r["nu"] is not None
+    ]
+
+
+def t_bar_test(rows: Sequence[dict]) -> list[str]:
+    """Whether the inversion level explains ν, from the lowest-error comparison the interpolation study keeps on
+    its held-out targets (``lowest`` of :func:`ikgeo.analysis.scorecard.nu_rows`): on the conditions where the
+    lowest-error level differs from the paper's, how ν_med, ‖x_b − x_a‖ and ρ_med change from the paper's level to
+    the lowest-error one (medians over conditions of the per-condition ratios), and how many conditions lie above
+    the paper's ν range at each level on the same targets."""
+    hi = paper_reference()["interpolation_statements"]["nu_range"][1]
+    tested = [r for r in rows if r["lowest"] is not None]
+    if not tested:
+        return [
+            "These results were measured without the lowest-error comparison, so the inversion level is not "
+            "tested as a cause of ν here."
+        ]
+    differ = [r for r in tested if r["lowest"]["t_bar"] != r["t_bar"]]
+    if not differ:
+        return [
+            f"On all {len(tested)} conditions the level of lowest decoded error is the paper's level itself, "
+            "so the choice of t̄ cannot account for ν here."
+        ]
+
+    def ratio(key: str, table_key: str) -> float:
+        return float(np.median([r["lowest"][key] / r["lowest"][table_key] for r in differ]))
+
+    nu_x, sep_x, rho_x = (
+        ratio("nu", "table_nu"),
+        ratio("latent_distance", "table_latent_distance"),
+        ratio("rho", "table_rho"),
+    )
+    higher = sum(r["lowest"]["nu"] > r["lowest"]["table_nu"] for r in differ)
+    above_table = sum(r["lowest"]["table_nu"] > hi for r in tested)
+    above_low = sum(r["lowest"]["nu"] > hi for r in tested)
+    levels = sorted({r["lowest"]["t_bar"] for r in differ})
+    out = [
+        "Is the inversion level the cause? The interpolation study also picks the level of lowest decoded error "
+        "(on targets it then does not report) and measures ν there on the other targets, beside the paper's level "
+        f"on those same targets. The two levels differ on {len(differ)} of {len(tested)} conditions (lowest-error "
+        f"levels {', '.join(map(str, levels))}). There, going from the paper's level to the lowest-error one "
+        f"multiplies ν_med by {nu_x:.2f} (median over those conditions; higher on {higher} of {len(differ)}), the "
+        f"latent separation ‖x_b − x_a‖ by {sep_x:.2f} and ρ_med by {rho_x:.2f}. On the held-out targets ν_med "
+        f"lies above {hi:g} on {above_table} of {len(tested)} conditions at the paper's level and on {above_low} "
+        "at the lowest-error level."
+    ]
+    if above_low > above_table:
+        out.append(
+            "So choosing t̄ by the lowest error raises ν, mostly through the latent separation: a deeper inversion "
+            "carries the endpoints further into the Gaussian prior and further apart. "
+            + (
+                "At the paper's level ν lies within the paper's range, so the choice of t̄ accounts for the gap."
+                if above_table == 0
+                else f"The paper's rule narrows the gap but does not close it: {above_table} conditions stay above "
+                "the range at the paper's level, so something besides t̄ (the factors above) remains."
+            )
+        )
+    else:
+        out.append(
+            "So the choice of t̄ does not explain the gap: ν lies above the range at the paper's level at least as "
+            f"often as at the lowest-error one, and the latent separation changes by only ×{sep_x:.2f} between "
+            "them. The cause lies elsewhere, and these results do not isolate it."
+        )
+    return out
 
 
 def fig2_table(id_results: Sequence[dict | None], interp_results: Sequence[dict | None], robots: Sequence[str]) -> str:
@@ -256,8 +318,11 @@ def set_aside_notes(
             f"**Differences to explain.** On {word_list([ROBOTS[v['robot']].label for v in explain])} the DDIM "
             f"sample errors are within {FACTOR:g}× of the paper's, but some lie below 1/{FACTOR:g} of them, "
             "from a smaller network than the paper's, trained for fewer steps. A result that much better than the paper's is not "
-            "counted as reproducing it. Two things weigh on the comparison: the paper's Table "
-            "tab:size-sweep-compare does not say whether its errors are medians or means (this run's are "
-            "medians), and the two evaluations need not draw the same targets."
+            "counted as reproducing it. Three things weigh on the comparison: the paper's Table "
+            "tab:size-sweep-compare does not say which statistic its errors are (the verdicts compare this run's "
+            "medians; the trained-model pages give the mean and 90th percentile too, and the caveats above count "
+            "the errors where the paper's value lies above all three), the paper reports the errors of its "
+            '"valid samples" (Appendix app:samples) without saying which samples count as valid, and the '
+            "two evaluations need not draw the same targets."
         )
     return out

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 
+from ikgeo._checks import check_int
 from ikgeo.analysis.scorecard import FACTOR
 from ikgeo.analysis.training_history import HORIZON, run_history_study
 from ikgeo.constraints import FAMILIES
@@ -37,13 +38,14 @@ __all__ = [
 METRIC_NAMES = {"pos_mm": ("position", " mm"), "orn_deg": ("orientation", "°")}
 
 
-def check_parameters(robot: str, preset: str, rerun: object, study_parameters: object) -> None:
-    """Raise ValueError for an unknown ``robot`` or ``preset``, a ``rerun`` other than True/False, or
-    ``study_parameters`` that is not a dict (the page's parameters cell, checked before anything is read)."""
+def check_parameters(robot: str, preset: str, rerun: object, seed: object, study_parameters: object) -> None:
+    """Raise ValueError for an unknown ``robot`` or ``preset``, a ``rerun`` other than True/False, a ``seed`` that
+    is not an integer ≥ 0, or ``study_parameters`` that is not a dict (checked before anything is read)."""
     load_robot(robot)
     get_preset(preset)
     if not isinstance(rerun, bool):
         raise ValueError(f"rerun must be True or False, got {rerun!r}")
+    check_int(seed, "seed", 0)
     if not isinstance(study_parameters, dict):
         raise ValueError(f"study_parameters must be a dict, got {study_parameters!r}")
 
@@ -63,7 +65,8 @@ def history_is_stale(result: dict | None, robot: str, preset: str, seed: int, st
 def history_result(robot: str, preset: str, *, rerun: bool, seed: int, study_parameters: dict) -> dict:
     """The page's ``training_history.json``: the kept one when it matches the run and parameters
     (:func:`history_is_stale`) and ``rerun`` is False, else :func:`run_history_study`'s (which measures only the
-    checkpoints whose kept results do not match)."""
+    checkpoints whose kept results do not match), after :func:`check_parameters`."""
+    check_parameters(robot, preset, rerun, seed, study_parameters)
     result = read_results(preset, robot, "training_history")
     if rerun or history_is_stale(result, robot, preset, seed, study_parameters):
         result = run_history_study(robot, preset, seed=seed, study_parameters=study_parameters, progress=False)

@@ -3,14 +3,14 @@
 * :func:`path` — a view of any configurations (a decoded path, a solution set) of ``robot`` under a
   constraint, displayed in Jupyter (``_repr_html_``, plotly.js inlined) or saved as a standalone page;
 * :func:`book_view` — the book's views of one robot, written from the committed results files
-  (``kind='path'``: the decoded interpolation paths, their joint angles decoded again from the preset's
-  checkpoint; ``kind='solutions'``: analytic solution sets);
+  (``kind='path'``: the decoded interpolation paths, their joint angles as the results file stores them;
+  ``kind='solutions'``: analytic solution sets);
 * ``python -m ikgeo view`` writes a standalone page (:mod:`ikgeo.view.command`), and the Sphinx
   extension :mod:`ikgeo.view.sphinx` provides the book's ``{arm-view}`` directive.
 
 The arm is drawn with its collision meshes from example-robot-data placed by Pinocchio
-(:mod:`ikgeo.view.scene`); plotly.js's gl3d bundle (``package.json``) draws it. Importing the package does
-not import torch; decoding a path (:func:`ikgeo.view.sources.decoded_paths`) does.
+(:mod:`ikgeo.view.scene`); plotly.js's gl3d bundle (``package.json``) draws it. The package neither imports
+torch nor reads a checkpoint.
 """
 
 from __future__ import annotations

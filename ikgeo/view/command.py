@@ -19,9 +19,9 @@ def add_view_parser(sub: argparse._SubParsersAction, robots: list[str], presets:
         help="write an interactive 3D view of the arm as a standalone HTML page",
         description="Write a standalone page (plotly.js, meshes and scene inlined; no network needed) of the arm "
         "under one constraint family: kind path, the arm along the decoded straight-line interpolation path of "
-        "the widest pair, between its two analytic endpoints (the pair and the study's settings from "
-        "results/<preset>/<robot>/interpolation.json, the path decoded again from the preset's checkpoint and "
-        "checked against the stored flange positions); kind "
+        "the widest pair, between its two analytic endpoints (the path's joint angles from "
+        "results/<preset>/<robot>/interpolation.json, checked against its stored flange positions; the pair "
+        "re-selected from the cached evaluation dataset with the study's settings); kind "
         "solutions, analytic solutions of one held-out target (from the cached evaluation dataset).",
     )
     p.add_argument("--robot", choices=robots, required=True, help="which robot")

@@ -14,8 +14,8 @@ A scene is a JSON-ready dict (metres, row-major rotations):
 * ``frames``: per configuration, the placement of every mesh part as 12 numbers (R row-major, p);
 * ``flange``: per configuration, the flange position (3,) and ``flange_R`` its rotation (9,);
 * ``labels``: per configuration, a short caption;
-* ``trace``: flange positions (T,3) drawn as a polyline (the configurations' own flanges, or a path
-  whose joint angles are not stored, e.g. the decoded flange positions of an interpolation);
+* ``trace``: flange positions (T,3) drawn as a polyline (the configurations' own flanges, or positions
+  given with them or without them, e.g. the stored flange positions of an interpolation path);
 * ``ghosts``: part placements of arms drawn translucent and fixed (the analytic endpoints);
 * ``constraint``: the target's geometry (``point``, ``plane`` z and extent, ``line`` ends,
   ``axes`` a target frame, ``direction`` a fixed body-axis direction).

@@ -1,21 +1,18 @@
-"""The book's scenes, written from the committed results files, the cached eval split and the cpu checkpoint.
+"""The book's scenes, written from the committed results files and the cached eval split.
 
 * ``path``: one decoded straight-line path of the interpolation study (``interpolation.json``) per
   family, with the two analytic endpoints of its pair as ghost arms. The results file keeps, for every
-  family, the decoded flange positions of one target's five paths (``example``) and, for SE(3), the
-  decoded joint angles of the widest pair of the first targets (``widest_paths``). The joint angles of
-  the other paths are decoded again here (:func:`decoded_paths`), as the study decodes them: the same
-  checkpoint, endpoint pairs, t̄, α grid, inversion and float precision. A re-decoded path is shown as
-  the arm moving only where its flanges reproduce the stored ``example.ee_positions`` to
-  :data:`MATCH_TOLERANCE`; otherwise a flange marker follows the stored positions between the two
-  endpoint arms, and the scene's caption says so.
+  family, the decoded joint angles of one target's five paths (``example.q``) and their flange positions
+  (``example.ee_positions``); the arm follows the stored angles (:func:`path_angles`), once their flanges
+  are checked against the stored positions to :data:`MATCH_TOLERANCE`, so that a results file whose two
+  keys disagree (written from another checkpoint, or edited by hand) stops the build with an error.
 * ``solutions``: a few analytic solutions of the first held-out target of each family (the eval
   split), ordered so that consecutive frames are near in joint space; SE(3) shows every solution (the
   Panda's self-motion, the UR5's discrete branches).
 
-The endpoint pairs are re-selected as the study selects them (:func:`endpoint_pairs`, the same rule
-and random stream as :func:`ikgeo.analysis.interpolation.select_pairs`, without importing torch); torch
-is imported only when a path is decoded.
+The results file does not keep the analytic endpoints; they are re-selected as the study selects them
+(:func:`endpoint_pairs`, the same rule and random stream as :func:`ikgeo.analysis.interpolation.select_pairs`,
+without importing torch). Nothing here imports torch or reads a checkpoint.
 """
 
 from __future__ import annotations
@@ -27,7 +24,7 @@ import numpy as np
 
 from ikgeo import data
 from ikgeo.constraints import FAMILY_NAMES, Family, get_family
-from ikgeo.paths import read_results
+from ikgeo.paths import REPO, read_results, results_dir
 from ikgeo.presets import PRESETS
 from ikgeo.robots import load_robot
 from ikgeo.view.scene import scene
@@ -36,7 +33,7 @@ __all__ = [
     "KINDS",
     "MATCH_TOLERANCE",
     "endpoint_pairs",
-    "decoded_paths",
+    "path_angles",
     "path_scene",
     "solutions_scene",
     "scenes",
@@ -45,7 +42,7 @@ __all__ = [
 
 KINDS = ("path", "solutions")
 MAX_POINTS = 400  # select_pairs' subsample size
-MATCH_TOLERANCE = 1e-6  # m: the largest flange gap between a re-decoded path and the stored one that the view accepts
+MATCH_TOLERANCE = 1e-6  # m: the largest gap between the stored angles' flanges and the stored positions accepted
 
 
 def _wrapped_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -109,60 +106,66 @@ def endpoint_pairs(robot: str, preset: str) -> dict[str, np.ndarray]:
     return out
 
 
-def decoded_paths(robot: str, preset: str, families: Iterable[Family | str | int]) -> dict[str, np.ndarray]:
-    """Per family of ``families``, the decoded straight-line paths (P,A,n) rad (wrapped) of the example target's
-    P endpoint pairs, computed as :func:`ikgeo.analysis.interp_study.run_interpolation_study` computes them.
-
-    The checkpoint is the preset's (:func:`ikgeo.load_model`); each family's pairs (:func:`endpoint_pairs`)
-    are encoded and DDIM-inverted to that family's chosen t̄ (``refine`` as in the results' params) with
-    the target's float32 condition, interpolated on the study's α grid (``latent_paths``, straight line)
-    and decoded (``decode_paths``). The families that share a t̄ run as one batch."""
-    # torch and the checkpoint are needed only here: importing ikgeo.view stays torch-free
-    from ikgeo.view.decoding import decode_pairs
-
-    res = interpolation_results(robot, preset)
-    families = [get_family(f).name for f in families]
-    if not families:
-        return {}
-    return decode_pairs(robot, preset, res, eval_split(robot, preset), endpoint_pairs(robot, preset), families)
+def _results_name(robot: str, preset: str) -> str:
+    """The interpolation results file of ``robot`` at ``preset``, relative to the repository where it lies there."""
+    path = results_dir(preset, robot) / "interpolation.json"
+    return str(path.relative_to(REPO)) if path.is_relative_to(REPO) else str(path)
 
 
-def _stored_angles(entry: dict, widest: bool) -> np.ndarray | None:
-    """The decoded joint angles of the example's path that the results file keeps, if any."""
-    if widest and "widest_paths" in entry:  # the widest pair of the first targets; [0] is the example target
-        return np.asarray(entry["widest_paths"][0])
-    return None
+def path_angles(robot: str, family: Family | str | int, preset: str = "cpu", res: dict | None = None) -> np.ndarray:
+    """The decoded joint angles (P,A,n) rad (wrapped) of the example target's P straight-line paths of ``family``,
+    as the interpolation results of ``robot`` at ``preset`` store them (``example.q``; ``res`` those results, read
+    from the file when not given).
+
+    Raises ValueError naming the file and the family where the results lack ``example.q`` (a file of an older
+    schema: re-execute the interpolation page) or where the angles' flanges
+    (:meth:`ikgeo.Robot.fk`) lie farther than :data:`MATCH_TOLERANCE` from the stored ``example.ee_positions``
+    (a file from another checkpoint, or edited by hand)."""
+    fam = get_family(family)
+    res = interpolation_results(robot, preset) if res is None else res
+    example = res["families"][fam.name]["example"]
+    where = f"{_results_name(robot, preset)}, family {fam.name}"
+    if "q" not in example:
+        raise ValueError(
+            f"{where}: the results keep no decoded joint angles (example.q), which the path view draws; "
+            "re-execute the interpolation page (notebooks/interpolation.md) to rewrite the file"
+        )
+    r = load_robot(robot)
+    q = np.asarray(example["q"], dtype=float)
+    positions = np.asarray(example["ee_positions"], dtype=float)
+    if q.shape != (*positions.shape[:2], r.n):
+        raise ValueError(
+            f"{where}: example.q has shape {q.shape}, not that of example.ee_positions "
+            f"{positions.shape} with {r.n} joints"
+        )
+    p, _ = r.fk(q.reshape(-1, r.n))
+    gap = float(np.abs(p.reshape(positions.shape) - positions).max())
+    if not gap <= MATCH_TOLERANCE:
+        raise ValueError(
+            f"{where}: the flanges of example.q lie up to {gap * 1e6:.3g} µm from example.ee_positions "
+            f"(accepted: {MATCH_TOLERANCE * 1e6:g} µm); the two keys come from different runs or the file was "
+            "edited; re-execute the interpolation page to rewrite it"
+        )
+    return q
 
 
-def path_scene(
-    robot: str, family: str, preset: str = "cpu", percentile: int = -1, decoded: np.ndarray | None = None
-) -> dict:
+def path_scene(robot: str, family: str, preset: str = "cpu", percentile: int = -1) -> dict:
     """The scene of the example target's decoded straight-line path of ``family`` at the ``percentile``-th
     separation percentile (index into the study's percentiles; default the widest), endpoints as ghosts.
 
-    The arm follows the path's joint angles: the stored ones where the results keep them, else ``decoded``
-    (P,A,n) rad (this family's :func:`decoded_paths`; decoded here when not given). The scene's ``angles``
-    says which (``source``: stored, decoded or none) and the largest gap (m) between their flanges and the
-    stored decoded flange positions; above :data:`MATCH_TOLERANCE` a marker follows the stored positions."""
+    The arm follows the path's stored joint angles (:func:`path_angles`, checked against the stored flange
+    positions); the trace is the stored flange positions."""
     fam = get_family(family)
     res = interpolation_results(robot, preset)
-    entry = res["families"][fam.name]
-    example = entry["example"]
+    example = res["families"][fam.name]["example"]
     percentiles = res["params"]["percentiles"]
     index = range(len(percentiles))[percentile]
+    configurations = path_angles(robot, fam.name, preset, res)[index]
     ev = eval_split(robot, preset)
     constraint = ev.constraint(example["target"])
     ghosts = endpoint_pairs(robot, preset)[fam.name][index]
     r = load_robot(robot)
     trace = np.asarray(example["ee_positions"])[index]
-    configurations, source = _stored_angles(entry, index == len(percentiles) - 1), "stored"
-    if configurations is None:
-        if decoded is None:
-            decoded = decoded_paths(robot, preset, [fam.name])[fam.name]
-        configurations, source = np.asarray(decoded)[index], "decoded"
-    gap = float(np.abs(r.fk(configurations)[0] - trace).max())
-    if not gap <= MATCH_TOLERANCE:
-        configurations, source = None, "none"
     n_alpha = len(trace)
     alphas = np.linspace(0.0, 1.0, n_alpha)
     errors = np.asarray(example["pos_mm"])[index]
@@ -172,14 +175,7 @@ def path_scene(
     title = (
         f"{r.spec.label}, {fam.label}: decoded straight-line path between the {percentiles[index]:g}th-percentile pair"
     )
-    if configurations is None:
-        title += (
-            f" (flange positions only: the joint angles decoded again from the checkpoint reach flanges up to "
-            f"{gap * 1e3:.3g} mm from the study's stored ones, so a marker follows the stored positions)"
-        )
-    out = scene(robot, configurations, constraint, ghosts=ghosts, trace=trace, labels=labels, title=title)
-    out["angles"] = {"source": source, "gap_m": gap}
-    return out
+    return scene(robot, configurations, constraint, ghosts=ghosts, trace=trace, labels=labels, title=title)
 
 
 def order_solutions(solutions: np.ndarray, count: int | None) -> np.ndarray:
@@ -230,8 +226,5 @@ def scenes(
     families = FAMILY_NAMES if families is None else [get_family(f).name for f in families]
     if kind == "solutions":
         return [solutions_scene(robot, f, preset) for f in families]
-    res = interpolation_results(robot, preset)
-    widest = len(res["params"]["percentiles"]) - 1
-    to_decode = [f for f in families if _stored_angles(res["families"][f], True) is None]
-    decoded = decoded_paths(robot, preset, to_decode)  # one batch per t̄, not one per family
-    return [path_scene(robot, f, preset, widest, decoded.get(f)) for f in families]
+    widest = len(interpolation_results(robot, preset)["params"]["percentiles"]) - 1
+    return [path_scene(robot, f, preset, widest) for f in families]

@@ -89,11 +89,13 @@ def measure(robot, variant):
 
 
 def interpolate(robot, variant):
+    from ikgeo.analysis.id_study import run_id_study
     from ikgeo.analysis.interp_study import run_interpolation_study
     from ikgeo.diffusion import load_model
 
     tm = load_model(robot, "cpu", path=run_dir(robot, variant) / "ema.pt")
-    res = run_interpolation_study(robot, "cpu", model=tm, write=False, progress=False)
+    id_res = run_id_study(robot, "cpu", model=tm, write=False, progress=False)  # the paper's t̄ rule reads it
+    res = run_interpolation_study(robot, "cpu", model=tm, id_result=id_res, write=False, progress=False)
     keep = ("t_bar", "lin", "sph", "rho_med", "nu_med", "tau_med", "tau_rand")
     out = {f: {k: e[k] for k in keep} for f, e in res["families"].items()}
     write_json(HERE / f"{robot}-{variant}-interpolation.json", out)

@@ -1,6 +1,6 @@
 """The trained model's sample quality and what limits it; written to ``results/<preset>/<robot>/diffusion.json``.
 
-Three measurements, each per family, on DDIM samples decoded with atan2:
+Four measurements, each per family, on DDIM samples decoded with atan2:
 
 * ``heldout``: the paper's procedure (the sample-error table, ``python -m ikgeo samples``):
   ``samples_per_target`` chains per held-out target, each started from x_{T−1} ~ N(0, I).
@@ -20,9 +20,11 @@ Three measurements, each per family, on DDIM samples decoded with atan2:
   the model's own previous samples, which is closer to the exact marginal than N(0, I)
   when those samples are close to the data. Not the paper's sampler.
 
-Each entry holds ``pos_mm`` and ``orn_deg``, each ``{median, ci_low, ci_high}`` (median over
-all samples, 95 % bootstrap CI resampling *targets*, since the samples of one target are
-not independent) or null where the family leaves that quantity free, and ``rows``: the
+Each entry holds ``pos_mm`` and ``orn_deg``, each ``{median, ci_low, ci_high, mean, p90}``
+(:func:`error_summary`: median over all samples with its 95 % bootstrap CI resampling
+*targets*, since the samples of one target are not independent, and the mean and 90th
+percentile of the same errors, since the paper's table does not say which statistic it
+holds) or null where the family leaves that quantity free, and ``rows``: the
 median error along each residual row of h_c by its label (``p_y``, ``rot z*``, …; mm or
 degrees). The file also holds
 ``learning_curve`` (``steps`` and per family ``pos_mm`` / ``orn_deg`` lists, the held-out
@@ -39,9 +41,9 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from scipy.stats import bootstrap
 
 from ikgeo import data
+from ikgeo.analysis.stats import median_ci
 from ikgeo.config import Preset
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
 from ikgeo.diffusion import Normalizer, TrainedModel, model_for
@@ -50,31 +52,20 @@ from ikgeo.paths import run_dir, write_results
 from ikgeo.presets import get_preset
 from ikgeo.robots import Robot, load_robot
 
-__all__ = ["START_KINDS", "exact_start_latents", "learning_curve", "median_ci", "run_model_study"]
+__all__ = ["START_KINDS", "error_summary", "exact_start_latents", "learning_curve", "run_diffusion_study"]
 
 START_KINDS = ("heldout", "train", "exact_start", "renoised")
 
 
-def median_ci(errors: np.ndarray, seed: int = 0, n_resamples: int = 2000) -> dict | None:
-    """Median of errors (T,S) over all samples with a 95 % bootstrap CI that resamples the T targets; None if
-    all NaN (a quantity the family leaves free)."""
-    e = np.asarray(errors, dtype=float)
-    if np.isnan(e).all():
+def error_summary(errors: np.ndarray, seed: int = 0) -> dict | None:
+    """Errors (T,S) of one family's samples, S per target: :func:`ikgeo.analysis.stats.median_ci` (median with
+    its 95 % CI over targets) with the ``mean`` and 90th percentile ``p90`` of the same errors, NaN ignored as
+    by the median; None if all NaN (a quantity the family leaves free)."""
+    ci = median_ci(errors, seed)
+    if ci is None:
         return None
-    med = float(np.nanmedian(e))
-    if len(e) < 2:
-        return {"median": med, "ci_low": med, "ci_high": med}
-    res = bootstrap(
-        (np.arange(len(e)),),
-        lambda idx: np.nanmedian(e[idx.astype(int)]),
-        vectorized=False,
-        n_resamples=n_resamples,
-        confidence_level=0.95,
-        method="percentile",
-        random_state=np.random.default_rng(seed),
-    )
-    lo, hi = float(res.confidence_interval.low), float(res.confidence_interval.high)
-    return {"median": med, "ci_low": min(lo, med), "ci_high": max(hi, med)}
+    e = np.asarray(errors, dtype=float)
+    return {**ci, "mean": float(np.nanmean(e)), "p90": float(np.nanpercentile(e, 90))}
 
 
 def learning_curve(robot: str, preset: str | Preset, path: Path | str | None = None) -> dict:
@@ -111,7 +102,7 @@ def exact_start_latents(
 
 
 def _family_entries(robot: Robot, ds: data.Dataset, targets: np.ndarray, q: np.ndarray, seed: int) -> dict:
-    """Per family: ``pos_mm`` / ``orn_deg`` :func:`median_ci` of samples q (T,S,n) at dataset targets (T,), and
+    """Per family: ``pos_mm`` / ``orn_deg`` :func:`error_summary` of samples q (T,S,n) at dataset targets (T,), and
     ``rows``: the median error along each residual row by its label (mm / deg, ``Constraint.row_errors``)."""
 
     S = q.shape[1]
@@ -121,14 +112,14 @@ def _family_entries(robot: Robot, ds: data.Dataset, targets: np.ndarray, q: np.n
         pos, orn = target_errors(robot, ds, targets[sel], q[sel])
         rows = np.median(target_row_errors(robot, ds, targets[sel], q[sel]), axis=0)
         out[fam] = {
-            "pos_mm": median_ci(pos.reshape(-1, S), seed),
-            "orn_deg": median_ci(orn.reshape(-1, S), seed),
+            "pos_mm": error_summary(pos.reshape(-1, S), seed),
+            "orn_deg": error_summary(orn.reshape(-1, S), seed),
             "rows": dict(zip(FAMILIES[fam].residual_labels, map(float, rows))),
         }
     return out
 
 
-def run_model_study(
+def run_diffusion_study(
     robot: str | Robot,
     preset: str | Preset = "cpu",
     samples_per_target: int = 10,
