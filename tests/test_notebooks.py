@@ -88,7 +88,7 @@ def test_notebook_executes_at_smoke(smoke_env, section):
         res = json.loads((smoke_env / "results" / "smoke" / "ur5" / "diffusion.json").read_text())
         assert res["params"]["samples_per_target"] == 2 and res["params"]["train_targets"] == 2
         assert set(res["families"]["se3"]) >= {"k", "heldout", "train", "exact_start", "renoised"}
-        assert set(res["families"]["se3"]["heldout"]["orn_deg"]) == {"median", "ci_low", "ci_high"}
+        assert set(res["families"]["se3"]["heldout"]["orn_deg"]) == {"median", "ci_low", "ci_high", "mean", "p90"}
         assert list(res["families"]["se3"]["exact_start"]["rows"]) == [
             "p_x",
             "p_y",

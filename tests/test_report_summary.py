@@ -221,7 +221,7 @@ def test_pooled_table_links_every_pooled_arm(verdicts):
         "| the median of ν_med over all conditions of both arms is within 2× of the paper's 0.82"
     )
     assert table[3].endswith(
-        "| ✗ **misses** (1.89 over 14 conditions, ×2.30) | [UR5](interpolation_ur5.ipynb), "
+        "| ✗ **misses** (1.78 over 14 conditions, ×2.17) | [UR5](interpolation_ur5.ipynb), "
         "[Franka](interpolation_panda.ipynb) |"
     )
     assert page.pooled_table(verdicts, ["samples"]) == ""
@@ -238,35 +238,42 @@ def test_fig2_table_and_dotted_line_note(committed):
     ids, interps = committed["intrinsic_dim"], committed["interpolation"]
     lines = page.fig2_table(ids, interps, ROBOTS).splitlines()
     assert len(lines) == 2 + 14
-    assert "| UR5 | Plane | 60 | 50 | 35–70 | yes | 99 |" in lines
+    assert "| UR5 | Plane | 60 | 50 | 35–70 | yes | 60 |" in lines  # the table's t̄ is the level where the ID leaves
     assert "| UR5 | SE(3) | never (on the sweep) | 50 | 35–70 | – | 99 |" in lines
-    assert "| Franka | Line + Orientation | 60 | 70 | 50–99 | yes | 70 |" in lines
+    assert "| Franka | Line + Orientation | 60 | 70 | 50–99 | yes | 60 |" in lines
     assert page.fig2_table([None, None], interps, ROBOTS) == ""
     assert page.dotted_line_note().startswith("The paper gives the level of its dotted lines nowhere")
 
 
 def test_nu_notes_and_table_state_the_contradiction(committed):
-    ids, interps = committed["intrinsic_dim"], committed["interpolation"]
-    notes = page.nu_notes(ids, interps, ROBOTS, "cpu")
-    assert len(notes) == 3 and notes[0].startswith("**This run contradicts the paper on ν.**")
-    assert "above 1.45 on 11 of 14 conditions, and its median over them is 1.89, 2.3× the paper's" in notes[0]
-    assert "ρ_med is 1.41× the paper's" in notes[1] and "is 1.45× the paper's" in notes[1]
-    assert "t̄ = 99 of T = 100 (full inversion) on 11 of 14 conditions (levels used: 70, 99)" in notes[1]
-    assert "here t = 50–70" in notes[1] and "ρ_med lies below the paper's on 5 and ν_med / ρ_med on 3" in notes[1]
-    assert "neither ρ, ν nor ‖x_b − x_a‖" in notes[2]
+    interps = committed["interpolation"]
+    notes = page.nu_notes(interps, ROBOTS)
+    assert len(notes) == 4 and notes[0].startswith("**This run contradicts the paper on ν.**")
+    assert (
+        "at the paper's t̄, ν_med lies above 1.45 on 11 of 14 conditions, and its median over them is 1.78" in notes[0]
+    )
+    assert "ρ_med is 1.22× the paper's" in notes[1] and "is 1.62× the paper's" in notes[1]
+    assert "ρ_med lies below the paper's on 5 and ν_med / ρ_med on 2 of the 14 conditions" in notes[1]
+    assert "The two levels differ on 12 of 14 conditions (lowest-error levels 70, 99)" in notes[2]
+    assert "multiplies ν_med by 1.02 (median over those conditions; higher on 11 of 12)" in notes[2]
+    assert "on 11 of 14 conditions at the paper's level and on 11 at the lowest-error level" in notes[2]
+    assert notes[3].startswith("So the choice of t̄ does not explain the gap")
     table = page.nu_table(interps, ROBOTS).splitlines()
     assert len(table) == 2 + 14 and sum("**" in line for line in table) == 11
-    assert "| UR5 | Plane | 99 | 0.97 / **2.46** | 0.441 / 0.634 | 2.20 / 3.88 |" in table
-    assert "| UR5 | Orientation | 70 | 0.62 / 1.41 | 0.356 / 0.436 | 1.74 / 3.23 |" in table
+    assert "| UR5 | Plane | 60 | 0.97 / **2.42** | 0.441 / 0.567 | 2.20 / 4.26 | 99: 2.45 → 2.47 |" in table
+    assert "| UR5 | Orientation | 50 | 0.62 / 1.44 | 0.356 / 0.420 | 1.74 / 3.43 | 70: 1.38 → 1.32 |" in table
     agreeing = copy.deepcopy(interps)
     for res in agreeing:
         for e in res["families"].values():
             e["nu_med"] = 0.8
-    assert page.nu_notes(ids, agreeing, ROBOTS, "cpu") == [  # no contradiction: one sentence that says so
-        "Here ν_med stays within the paper's per-condition range (0.03–1.45) on every condition, and its median "
-        "over them, 0.80, is within 2× of the paper's 0.82 (Section sec:interpolation)."
-    ]
-    assert page.nu_notes(ids, [None, None], ROBOTS, "cpu") == [] and page.nu_table([None, None], ROBOTS) == ""
+            e["lowest_error"]["nu_med"] = e["lowest_error"]["at_table_t_bar"]["nu_med"] = 0.8
+    first, *rest = page.nu_notes(agreeing, ROBOTS)  # no contradiction: one sentence that says so, then the test
+    assert first == (
+        "At the paper's t̄, ν_med stays within the paper's per-condition range (0.03–1.45) on every condition, and "
+        "its median over them, 0.80, is within 2× of the paper's 0.82 (Section sec:interpolation)."
+    )
+    assert rest[0].startswith("Is the inversion level the cause?")
+    assert page.nu_notes([None, None], ROBOTS) == [] and page.nu_table([None, None], ROBOTS) == ""
 
 
 def test_set_aside_notes_and_undertrained_table(verdicts):

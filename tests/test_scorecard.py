@@ -118,12 +118,12 @@ def test_nu_range_and_pooled_medians_on_the_committed_results(committed_card):
     ur5 = _find(committed_card, "ur5", "interpolation", "ν_med of every condition")
     panda = _find(committed_card, "panda", "interpolation", "ν_med of every condition")
     assert (ur5["passed"], ur5["total"], panda["passed"], panda["total"]) == (2, 7, 1, 7)
-    assert not ur5["holds"] and "Plane: 2.46" in ur5["misses"] and ur5["measured"] == "ν_med 0.03–2.46"
+    assert not ur5["holds"] and "Plane: 2.42" in ur5["misses"] and ur5["measured"] == "ν_med 0.03–2.42"
     assert "0.03–1.45" in ur5["claim"] and "Section sec:interpolation" in ur5["claim"]
     rho = _find(committed_card, None, "interpolation", "the median of ρ_med")
     nu = _find(committed_card, None, "interpolation", "the median of ν_med")
-    assert rho["holds"] and rho["measured"] == "0.480 over 14 conditions, ×1.37" and "0.350" in rho["claim"]
-    assert not nu["holds"] and nu["misses"] == ["1.89 vs 0.82 (×2.30)"] and nu["robots"] == ["ur5", "panda"]
+    assert rho["holds"] and rho["measured"] == "0.434 over 14 conditions, ×1.24" and "0.350" in rho["claim"]
+    assert not nu["holds"] and nu["misses"] == ["1.78 vs 0.82 (×2.17)"] and nu["robots"] == ["ur5", "panda"]
 
 
 def test_nu_flips_when_it_lies_in_the_paper_range(results):
@@ -139,18 +139,20 @@ def test_nu_flips_when_it_lies_in_the_paper_range(results):
 
 def test_linear_range_lin_vs_sph_and_tau_p5_on_the_committed_results(committed_card):
     rng = _find(committed_card, "panda", "interpolation", "the median errors of linear interpolation lie")
-    assert rng["holds"] and rng["measured"] == "0.54–2.35 mm, 0.47–0.53°" and "0.40–2.41 mm" in rng["claim"]
+    assert not rng["holds"] and rng["measured"] == "0.56–2.45 mm, 0.51–0.58°" and "0.40–2.41 mm" in rng["claim"]
+    assert rng["misses"] == ["Line + Orientation position: 2.45 mm"]
     ur5 = _find(committed_card, "ur5", "interpolation", "straight-line and spherical")
     panda = _find(committed_card, "panda", "interpolation", "straight-line and spherical")
-    assert (ur5["passed"], ur5["total"], ur5["holds"]) == (5, 10, False)
-    assert (panda["passed"], panda["total"], panda["holds"]) == (3, 10, False)
+    assert (ur5["passed"], ur5["total"], ur5["holds"]) == (10, 10, True)
+    assert (panda["passed"], panda["total"], panda["holds"]) == (10, 10, True)
     assert ur5["measured"] == "straight-line median lower on 10 of 10"
     se3 = _find(committed_card, "ur5", "interpolation", "on the discrete (ID 0) condition straight-line")
     assert se3["holds"] and se3["caveat"].endswith("here they overlap")
     tau = _find(committed_card, "ur5", "interpolation", "τ_p5 falls below")
     assert not tau["holds"] and tau["misses"] == ["Line + Orientation: named, not below here"]
     tau = _find(committed_card, "panda", "interpolation", "τ_p5 falls below")
-    assert tau["holds"] and tau["caveat"].endswith("on Plane, Line")  # the paper's table, beside its text
+    assert not tau["holds"] and tau["misses"] == ["SE(3): below here, not named"]
+    assert tau["caveat"].endswith("on Plane, Line")  # the paper's table, beside its text
 
 
 def test_linear_range_lin_vs_sph_and_tau_p5_flip(results):
