@@ -9,7 +9,7 @@ from ikgeo import constraints
 from ikgeo.code_keys import CodeTrace, PackageIndex, fingerprint_of, missing
 from ikgeo.paths import REPO
 
-TARGET = ("ikgeo.analysis.interpolation", "select_pairs")  # a function the interpolation study calls
+TARGET = ("ikgeo.endpoints", "select_pairs")  # a function the interpolation study calls
 
 
 @pytest.fixture
@@ -34,21 +34,21 @@ def _fingerprint(root, module=TARGET[0], qualname=TARGET[1]) -> str:
 def test_comments_docstrings_and_line_breaks_keep_the_fingerprint(package):
     root, edit = package
     before = _fingerprint(root)
-    edit("analysis/interpolation.py", "def select_pairs(", "# a new comment above\ndef select_pairs(")
-    text = (root / "analysis/interpolation.py").read_text()
+    edit("endpoints.py", "def select_pairs(", "# a new comment above\ndef select_pairs(")
+    text = (root / "endpoints.py").read_text()
     start = text.index("def select_pairs(")
     doc = text.index('"""', start)
-    edit("analysis/interpolation.py", text[doc : doc + 3], '"""Reworded. ')
+    edit("endpoints.py", text[doc : doc + 3], '"""Reworded. ')
     assert _fingerprint(root) == before
 
 
 def test_a_change_to_the_code_changes_the_fingerprint(package):
     root, edit = package
     before = _fingerprint(root)
-    text = (root / "analysis/interpolation.py").read_text()
+    text = (root / "endpoints.py").read_text()
     body = text[text.index("def select_pairs(") :]
     line = next(ln for ln in body.splitlines()[1:] if ln.strip().startswith("return"))
-    edit("analysis/interpolation.py", line, line + " if True else None")
+    edit("endpoints.py", line, line + " if True else None")
     assert _fingerprint(root) != before
 
 

@@ -112,7 +112,7 @@ def test_claims_table_marks_each_claim_at_each_checkpoint():
 
 def test_claims_holding_sentence():
     assert th.claims_holding_sentence(history("ur5")) == (
-        "Claims holding on the UR5: 6 of 9 → 8 of 9 → 9 of 9 → 8 of 9 → 9 of 9 → 8 of 9 → 8 of 9 at steps 60,000, "
+        "Claims holding on the UR5: 6 of 9 → 7 of 9 → 9 of 9 → 8 of 9 → 9 of 9 → 8 of 9 → 8 of 9 at steps 60,000, "
         "100,000, 160,000, 200,000, 240,000, 280,000, 300,000."
     )
 
@@ -132,10 +132,10 @@ def test_extrapolation_table_has_one_row_per_error_above_the_factor():
     rows = table.splitlines()[2:]
     assert len(rows) == len(HISTORY["panda"]["extrapolation"]) == 2
     assert rows[0] == (
-        "| interpolation | Plane + Orientation, orientation | 0.25° | 3.84× → 3.27× → 2.51× → 2.46× → "
-        "2.41× → 2.06× | -0.38 | 323k (1.1× the steps so far) | ≈ 52 min more |"
+        "| interpolation | Plane + Orientation, orientation | 0.25° | 5.02× → 3.65× → 3.06× → 2.73× → "
+        "2.64× → 2.33× | -0.46 | 419k (1.4× the steps so far) | ≈ 4 h more |"
     )
-    assert rows[1].endswith("| 425k (1.4× the steps so far) | ≈ 5 h more |")
+    assert rows[1].endswith("| 343k (1.1× the steps so far) | ≈ 2 h more |")
     assert paragraph == th.extrapolation_paragraph(history("panda"), "cpu")
 
 
@@ -143,7 +143,7 @@ def test_extrapolation_paragraph_of_the_committed_franka():
     text = th.extrapolation_paragraph(history("panda"), "cpu")
     assert text.startswith(
         "2 errors of the Franka are above 2× the paper's at step 300,000. Extrapolated, the last "
-        "of them would come within 2× at about 425k steps, 1.4× the training so far, ≈ 5 h more "
+        "of them would come within 2× at about 419k steps, 1.4× the training so far, ≈ 4 h more "
         "on this machine at this size. "
     )
     assert "a whole cycle (20,000 steps like the last one, ≈ 44 min here). " in text
@@ -158,7 +158,7 @@ def test_extrapolation_of_errors_that_do_not_fall_or_fall_too_slowly():
     slow.update(steps_to_goal=None)
     rows = th.extrapolation_table(h).splitlines()[2:]
     assert rows[0].endswith("| 0.10 | not falling | – |")
-    assert rows[1].endswith("| -0.43 | beyond 1000× the steps so far | – |")
+    assert rows[1].endswith("| -1.58 | beyond 1000× the steps so far | – |")
     text = th.extrapolation_paragraph(h, "cpu")
     assert "Extrapolated" not in text
     assert text.endswith(
@@ -171,11 +171,11 @@ def test_extrapolation_of_one_error_without_training_times_or_restarts():
     h = history("panda")
     del h["extrapolation"][1]
     h["params"]["wall_seconds"][-1] = None
-    assert th.extrapolation_table(h).splitlines()[2].endswith("| 323k (1.1× the steps so far) | – |")
+    assert th.extrapolation_table(h).splitlines()[2].endswith("| 419k (1.4× the steps so far) | – |")
     text = th.extrapolation_paragraph(h, "smoke")  # no restarts, no low_t
     assert text == (
         "1 error of the Franka is above 2× the paper's at step 300,000. Extrapolated, the last of them "
-        "would come within 2× at about 323k steps, 1.1× the training so far. "
+        "would come within 2× at about 419k steps, 1.4× the training so far. "
     )
     assert "whole cycle" not in th.extrapolation_paragraph(h, "cpu")  # no pace to time a cycle at
 
@@ -277,7 +277,7 @@ def test_probe_table_of_the_committed_franka():
     assert lines[0].endswith("| 256 wide at 300k | 384 wide at 300k |")
     rows = lines[2:]
     errors = [r for r in rows if r.startswith(("| samples:", "| interpolation:"))]
-    assert len(errors) == 13  # the errors above 2× in some column, of the 20 the paper reports
+    assert len(errors) == 15  # the errors above 2× in some column, of the 20 the paper reports
     assert errors[0] == (
         "| samples: Orientation, orientation | 2.3° | **3.44×** | 1.72× | **2.16×** | 1.20× | 1.64× "
         "| 0.92× | 1.44× | 0.79× | 1.35× | 0.75× | 1.20× | 0.65× |"
@@ -289,7 +289,7 @@ def test_probe_table_of_the_committed_franka():
         "| Score-SVD†: SE(3), exact redraws",
     ]
     assert rows[-1].startswith("| claims holding (summary page's tests) |  | ")
-    assert len(rows) == 13 + 4 + 1
+    assert len(rows) == 15 + 4 + 1
 
 
 def test_probe_table_of_a_probe_short_of_the_runs_last_step():
@@ -326,11 +326,11 @@ def test_probe_paragraph_of_the_committed_franka():
         "256-wide run's 1.85M (2.2×) and trained for 300,000 steps in 11.1 h ("
     )
     assert (
-        "At the same step it is below the 256-wide run on 13 of the 13 errors in the table at 60k and on 13 of 13 "
+        "At the same step it is below the 256-wide run on 15 of the 15 errors in the table at 60k and on 15 of 15 "
         "at 100k and on"
     ) in text
     assert (
-        "it is below that run on 7 of 13 at 60k (249 × 10⁹ parameter-steps, between that run's 100k and 160k)" in text
+        "it is below that run on 7 of 15 at 60k (249 × 10⁹ parameter-steps, between that run's 100k and 160k)" in text
     )
     assert text.endswith("On these errors width buys more per unit of work as well as per step. ")
     assert "Against the" not in text and "Score-SVD† counts" not in text

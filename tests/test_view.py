@@ -20,7 +20,7 @@ from ikgeo.paths import REPO, results_dir
 from ikgeo.view import meshes, path, sources
 from ikgeo.view.browser import CHROMIUM
 from ikgeo.view.scene import ROTATION_DECIMALS, geometry, placements
-from ikgeo.view.sources import _select_pairs, endpoint_pairs, order_solutions, path_angles, scenes
+from ikgeo.view.sources import endpoint_pairs, order_solutions, path_angles, scenes
 from ikgeo.view.viewer import plotly_path, view_div
 
 MB = 1_000_000
@@ -109,14 +109,12 @@ def test_bad_input_is_refused():
 
 
 def test_select_pairs_is_the_studys():
-    """The view re-selects the study's endpoint pairs with its own torch-free copy of the rule: the same pairs
-    and the same random stream as ikgeo.analysis.interpolation.select_pairs."""
-    from ikgeo.analysis.interpolation import PERCENTILES, select_pairs
+    """The view re-selects the study's endpoint pairs with the study's own torch-free rule (ikgeo.endpoints)."""
+    from ikgeo.analysis import interpolation
+    from ikgeo.view import sources
 
-    q = np.random.default_rng(4).uniform(-3, 3, size=(450, 6))  # above the 400-point subsample
-    a, b = np.random.default_rng(5), np.random.default_rng(5)
-    for _ in range(2):
-        assert np.array_equal(select_pairs(q, rng=a)[0], _select_pairs(q, PERCENTILES, b))
+    assert sources.select_pairs is interpolation.select_pairs
+    assert sources.wrapped_distance is interpolation.wrapped_distance
 
 
 def test_order_solutions_is_a_tour_of_spread_points():

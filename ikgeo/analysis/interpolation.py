@@ -21,7 +21,7 @@ through the whole decode, atan2 included, with the network's weights held consta
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 
 import numpy as np
 import torch
@@ -30,6 +30,7 @@ from ikgeo.constraints import Constraint
 from ikgeo.diffusion import TrainedModel
 from ikgeo.diffusion.ddim import decode_from, invert
 from ikgeo.diffusion.forward_mode import constant_weight_copy, jvp_in_input
+from ikgeo.endpoints import PERCENTILES, select_pairs, wrapped_distance
 from ikgeo.robots import Robot
 
 __all__ = [
@@ -41,41 +42,6 @@ __all__ = [
     "diagnostics",
     "wrapped_distance",
 ]
-
-PERCENTILES = (10.0, 32.5, 55.0, 77.5, 100.0)
-
-
-def wrapped_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """ℓ2 joint-space distance with each angle difference wrapped into (−π, π] (broadcasting)."""
-    d = np.pi - np.mod(np.pi - (a - b), 2 * np.pi)
-    return np.linalg.norm(d, axis=-1)
-
-
-def select_pairs(
-    solutions: np.ndarray,
-    percentiles: Sequence[float] = PERCENTILES,
-    rng: np.random.Generator | None = None,
-    max_points: int = 400,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Endpoint pairs (P,2,n) at the given percentiles of pairwise separations, and the separations (P,).
-
-    Large solution sets are subsampled to ``max_points`` (seeded) before the O(m²) distances.
-    """
-    q = np.asarray(solutions)
-    if len(q) < 2:
-        raise ValueError(f"a target needs at least 2 solutions to interpolate, got {len(q)}")
-    if len(q) > max_points:
-        rng = rng or np.random.default_rng(0)
-        q = q[np.sort(rng.choice(len(q), max_points, replace=False))]
-    iu = np.triu_indices(len(q), k=1)
-    d = wrapped_distance(q[:, None, :], q[None, :, :])[iu]
-    pairs, seps = [], []
-    for p in percentiles:
-        target = np.percentile(d, p)
-        j = int(np.argmin(np.abs(d - target)))
-        pairs.append(np.stack([q[iu[0][j]], q[iu[1][j]]]))
-        seps.append(d[j])
-    return np.stack(pairs), np.asarray(seps)
 
 
 def latent_paths(xa: torch.Tensor, xb: torch.Tensor, alphas: torch.Tensor, mode: str = "lin") -> torch.Tensor:

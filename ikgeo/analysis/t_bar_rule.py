@@ -3,7 +3,7 @@
 The paper's Fig. fig:error-svd-tmid-lineplots-main marks with a dotted line "the noise level at which the estimated
 ID begins to diverge from the analytical ID", and its Fig. fig:interp-noise-ablation says the same dotted line marks
 the t̄ of Table tab:interp-full. This project reads "begins to diverge" as the first level of the ID study's t sweep,
-at or above the canonical t, whose Score-SVD† estimate (a median over targets) lies :data:`CLOSE` or more from
+at or above the canonical t, whose Score-SVD† estimate (a median over targets) lies ``CLOSE`` (half a dimension) or more from
 n − k: the first level after the run of exact levels that holds the canonical t. The rule looks at the dimension
 estimate only, never at an interpolation error.
 """
@@ -47,6 +47,6 @@ def divergence_levels(id_result: dict) -> dict[str, int | None]:
 
 
 def table_levels(id_result: dict, T: int) -> dict[str, int]:
-    """The t̄ of each family's interpolation table: its :func:`divergence_levels` level, at most T − 1, and T − 1
+    """The t̄ of each family's interpolation table: its :func:`~ikgeo.analysis.t_bar_rule.divergence_levels` level, at most T − 1, and T − 1
     (full inversion) where the estimate never leaves n − k on the sweep."""
     return {f: min(T - 1, T - 1 if t is None else t) for f, t in divergence_levels(id_result).items()}

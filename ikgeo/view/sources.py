@@ -17,13 +17,14 @@ without importing torch). Nothing here imports torch or reads a checkpoint.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from functools import cache
 
 import numpy as np
 
 from ikgeo import data
 from ikgeo.constraints import FAMILY_NAMES, Family, get_family
+from ikgeo.endpoints import select_pairs, wrapped_distance
 from ikgeo.paths import REPO, read_results, results_dir
 from ikgeo.presets import PRESETS
 from ikgeo.robots import load_robot
@@ -43,25 +44,6 @@ __all__ = [
 KINDS = ("path", "solutions")
 MAX_POINTS = 400  # select_pairs' subsample size
 MATCH_TOLERANCE = 1e-6  # m: the largest gap between the stored angles' flanges and the stored positions accepted
-
-
-def _wrapped_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    d = np.pi - np.mod(np.pi - (a - b), 2 * np.pi)
-    return np.linalg.norm(d, axis=-1)
-
-
-def _select_pairs(solutions: np.ndarray, percentiles: Sequence[float], rng: np.random.Generator) -> np.ndarray:
-    """Endpoint pairs (P,2,n) at ``percentiles`` of the wrapped pairwise separations (select_pairs' rule)."""
-    q = np.asarray(solutions)
-    if len(q) > MAX_POINTS:
-        q = q[np.sort(rng.choice(len(q), MAX_POINTS, replace=False))]
-    iu = np.triu_indices(len(q), k=1)
-    d = _wrapped_distance(q[:, None, :], q[None, :, :])[iu]
-    pairs = []
-    for p in percentiles:
-        j = int(np.argmin(np.abs(d - np.percentile(d, p))))
-        pairs.append(np.stack([q[iu[0][j]], q[iu[1][j]]]))
-    return np.stack(pairs)
 
 
 def interpolation_results(robot: str, preset: str) -> dict:
@@ -100,7 +82,7 @@ def endpoint_pairs(robot: str, preset: str) -> dict[str, np.ndarray]:
         tids = [t for t in ev.family_targets(fam)[: params["targets"]] if sizes[t] >= 2]
         for i, t in enumerate(tids):
             if i == 0:
-                out[fam] = _select_pairs(ev.solutions_of(t), params["percentiles"], rng)
+                out[fam] = select_pairs(ev.solutions_of(t), params["percentiles"], rng, MAX_POINTS)[0]
             elif sizes[t] > MAX_POINTS:  # the study's subsample draw for this target: advances the stream alike
                 rng.choice(int(sizes[t]), MAX_POINTS, replace=False)
     return out
@@ -185,15 +167,15 @@ def order_solutions(solutions: np.ndarray, count: int | None) -> np.ndarray:
     m = len(q)
     k = m if count is None else min(count, m)
     chosen = [0]
-    dist = _wrapped_distance(q, q[0])
+    dist = wrapped_distance(q, q[0])
     while len(chosen) < k:
         j = int(np.argmax(dist))
         chosen.append(j)
-        dist = np.minimum(dist, _wrapped_distance(q, q[j]))
+        dist = np.minimum(dist, wrapped_distance(q, q[j]))
     left = list(chosen[1:])
     tour = [chosen[0]]
     while left:
-        d = _wrapped_distance(q[left], q[tour[-1]])
+        d = wrapped_distance(q[left], q[tour[-1]])
         tour.append(left.pop(int(np.argmin(d))))
     return np.array(tour)
 
