@@ -48,7 +48,15 @@ def test_studies_accept_another_model(smoke):
     scaled = dataclasses.replace(smoke, denoiser=Wrapped(smoke.denoiser, scale=0.5))
     c = run_id_study("ur5", "smoke", model=scaled, **kw)
     assert c["families"]["plane"]["spectrum_mean"] != a["families"]["plane"]["spectrum_mean"]
-    kw = {"targets": 2, "n_alpha": 3, "t_bar_grid": (20, 40), "sweep_targets": 1, "write": False, "progress": False}
+    kw = {  # a fixed t̄: the paper's rule would read an ID study of each model
+        "targets": 2,
+        "n_alpha": 3,
+        "t_bar": 20,
+        "t_bar_grid": (20, 40),
+        "sweep_targets": 1,
+        "write": False,
+        "progress": False,
+    }
     a, b = run_interpolation_study("ur5", "smoke", **kw), run_interpolation_study("ur5", "smoke", model=other, **kw)
     assert json.dumps(a["families"]) == json.dumps(b["families"])
 

@@ -169,12 +169,12 @@ def test_training_history_list_on_the_committed_files(committed):
     ur5, panda = text.splitlines()
     assert ur5 == (
         "* [UR5](training_history_ur5.ipynb): claims on samples, dimension and interpolation holding at "
-        "steps 60k, 100k, 160k, 200k, 240k, 280k, 300k: 6 of 9 → 8 of 9 → 9 of 9 → 8 of 9 → 9 of 9 → 8 of "
+        "steps 60k, 100k, 160k, 200k, 240k, 280k, 300k: 6 of 9 → 7 of 9 → 9 of 9 → 8 of 9 → 9 of 9 → 8 of "
         "9 → 8 of 9."
     )  # no error above 2×, no width probe
     assert (
         " 2 errors are still above 2× the paper's; continuing each one's trend over the checkpoints (its fitted "
-        "log–log slope) brings all of them within 2× by about 425k steps (1.4× this run's training)."
+        "log–log slope) brings all of them within 2× by about 419k steps (1.4× this run's training)."
     ) in panda
     assert panda.endswith(
         " This run is a wider network (384 wide, 4.2M parameters) that replaced a 256-wide run "
