@@ -1,12 +1,12 @@
 """The paper's own statements about its results, tested on this run's results files: the sentences of Section
 sec:interpolation and Appendix app:interp-quantitative that quote numbers (the per-condition range of ν_med,
 the medians of ρ_med and ν_med over both arms, the range of the linear-path errors, straight-line against
-spherical paths, τ_p5 against τ_rand), the coincidence of Fig. fig:error-svd-tmid-lineplots-main (the level
-where Score-SVD† leaves n − k against the level where the path error reaches its floor), and the drift of the
-neighbourhood baselines as a trend over the ID range (Appendix app:id-full-results). Each function returns
-verdicts in the form of :mod:`ikgeo.analysis.scorecard`, which adds them to its list; the training history does
-not use them. The paper's numbers come from ``ikgeo/reference/paper.yaml``; a tolerance the paper does not
-state is named this project's threshold in the claim."""
+spherical paths, τ_p5 against τ_rand) and the drift of the neighbourhood baselines as a trend over the ID range
+(Appendix app:id-full-results); the coincidence of Fig. fig:error-svd-tmid-lineplots-main is tested in
+:mod:`ikgeo.analysis.level_coincidence`. Each function returns verdicts in the form of
+:mod:`ikgeo.analysis.scorecard`, which adds them to its list; the training history does not use them. The
+paper's numbers come from ``ikgeo/reference/paper.yaml``; a tolerance the paper does not state is named this
+project's threshold in the claim."""
 
 from __future__ import annotations
 
@@ -18,26 +18,19 @@ from scipy.stats import spearmanr
 from ikgeo.analysis._verdicts import _NAME, _UNIT, FACTOR, _label, _verdict
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.analysis.size_ablation import random_rotation_median_deg, undertrained
-from ikgeo.analysis.t_bar_rule import divergence_level
 from ikgeo.constraints import FAMILIES
 from ikgeo.reference import paper_reference, paper_values
 from ikgeo.robots import ROBOTS
 
 __all__ = [
     "BASELINES",
-    "FLOOR_FACTOR",
     "TREND",
-    "divergence_level",
-    "error_floor_level",
-    "fig2_levels",
     "nu_rows",
-    "paper_rule_verdicts",
     "pooled_verdicts",
     "sensitivity_verdicts",
     "undertrained_cells",
 ]
 
-FLOOR_FACTOR = 1.5  # this project's threshold: a path error at its floor is within 1.5× of its lowest on the t̄ grid
 TREND = 0.5  # this project's threshold: a rank correlation that counts as a trend (above the one-sided 5 % critical
 # value of Spearman's coefficient for 14 conditions, 0.46)
 
@@ -250,91 +243,6 @@ def sensitivity_verdicts(res: dict, robot: str) -> list[dict]:
         )
     )
     return out
-
-
-def error_floor_level(
-    grid: Sequence[int], medians: Sequence[Sequence[float]], factor: float = FLOOR_FACTOR
-) -> int | None:
-    """The lowest inversion level t̄ of ``grid`` (ascending) at which the path error has reached its floor for all
-    pairs: every separation percentile's median error (``medians``: one row per t̄, one column per percentile)
-    within ``factor`` × its own lowest value over the grid, the paper's "interpolation error drops to near zero
-    across all pairs" (Section sec:interpolation). None for an empty grid."""
-    if not len(grid):
-        return None
-    cols = list(zip(*medians))
-    floor = [min(c) for c in cols]
-    for i, t in enumerate(grid):
-        if all(row <= factor * low for row, low in zip(medians[i], floor)):
-            return t
-    return None
-
-
-def fig2_levels(id_res: dict, interp_res: dict) -> list[dict]:
-    """Per condition of one arm, the two levels the paper's Fig. fig:error-svd-tmid-lineplots-main says coincide:
-    ``{family, divergence}`` (:func:`divergence_level` on the t sweep of ``intrinsic_dim.json``), ``floor``
-    (:func:`error_floor_level` on the t̄ sweep of ``interpolation.json``), ``window`` (the t̄ grid levels one step
-    below and above the floor) and ``coincide`` (the divergence level inside that window; None where Score-SVD†
-    never leaves n − k on the sweep, or the t̄ sweep has fewer than two levels)."""
-    sweep, t0 = id_res["t_sweep"], id_res["params"]["t"]
-    rows = []
-    for f, e in interp_res["families"].items():
-        if f not in sweep["families"]:
-            continue
-        est = [r["median"] for r in sweep["families"][f]["score_svd_dagger"]]
-        div = divergence_level(sweep["values"], est, id_res["families"][f]["analytic_id"], t0)
-        grid = list(e["sweep"]["t_bar"])
-        floor = error_floor_level(grid, e["sweep"]["median"]) if len(grid) > 1 else None
-        window = None
-        if floor is not None:
-            i = grid.index(floor)
-            window = (grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)])
-        rows.append(
-            {
-                "family": f,
-                "divergence": div,
-                "floor": floor,
-                "window": window,
-                "coincide": None if div is None or window is None else window[0] <= div <= window[1],
-            }
-        )
-    return rows
-
-
-def paper_rule_verdicts(id_res: dict, interp_res: dict, robot: str) -> list[dict]:
-    """Fig. fig:error-svd-tmid-lineplots-main and Section sec:interpolation on one arm: the level where Score-SVD†
-    leaves n − k coincides with the level where the linear-path error reaches its floor, within one step of the
-    t̄ grid (:func:`fig2_levels`). Conditions where either level is undefined are named in the caveat and not
-    counted. Empty when the t̄ sweep has a single level (nothing to compare)."""
-    rows = fig2_levels(id_res, interp_res)
-    if not rows or all(r["floor"] is None for r in rows):
-        return []
-    used = [r for r in rows if r["coincide"] is not None]
-    skipped = [r for r in rows if r["coincide"] is None]
-    return [
-        _verdict(
-            "interpolation",
-            robot,
-            "the noise level where Score-SVD† leaves n − k coincides with the level where the linear-path error "
-            "reaches its floor (Fig. fig:error-svd-tmid-lineplots-main): within one step of the t̄ grid, the floor "
-            f"being the lowest t̄ with every pair percentile within {FLOOR_FACTOR:g}× of its lowest error (this "
-            "project's threshold)",
-            sum(r["coincide"] for r in used),
-            len(used),
-            [
-                f"{_label(r['family'])}: leaves at t = {r['divergence']}, floor at t̄ = {r['floor']}"
-                for r in used
-                if not r["coincide"]
-            ],
-            caveat="; ".join(
-                f"{_label(r['family'])}: "
-                + ("Score-SVD† never leaves n − k on the sweep" if r["divergence"] is None else "no t̄ sweep")
-                + ", not counted"
-                for r in skipped
-            ),
-            measured="leaves / floor: "
-            + ", ".join(f"{_label(r['family'])} {r['divergence'] or '–'} / {r['floor'] or '–'}" for r in rows),
-        )
-    ]
 
 
 BASELINES = ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")  # the neighbourhood estimators of Table tab:id-full

@@ -26,8 +26,8 @@ ID, linear-interpolation errors within 2× of the paper, τ above a random direc
 10× (this project's threshold: the paper states none) below the arm's other conditions, and sample errors
 within 2× of the paper. :func:`ablation_verdicts` holds the size-ablation findings of
 :func:`ikgeo.analysis.size_ablation.findings`. The scorecard adds the paper's own statements, tested by
-:mod:`ikgeo.analysis.paper_statements` (whose functions it also offers):
-:func:`sensitivity_verdicts` (the ν range, the range of linear-path errors, straight-line against spherical
+:mod:`ikgeo.analysis.paper_statements` and :mod:`ikgeo.analysis.level_coincidence` (whose functions it also
+offers): :func:`sensitivity_verdicts` (the ν range, the range of linear-path errors, straight-line against spherical
 paths, τ_p5 against τ_rand), :func:`paper_rule_verdicts` (Fig. fig:error-svd-tmid-lineplots-main: the level
 where the ID estimate leaves n − k against the level where path errors reach their floor) and
 :func:`pooled_verdicts` (the medians of ρ and ν over both arms, the baselines' drift as a trend over the ID
@@ -40,19 +40,16 @@ from collections.abc import Sequence
 
 from ikgeo.analysis._verdicts import _NAME, _UNIT, CLOSE, FACTOR, _label, _verdict
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
+from ikgeo.analysis.level_coincidence import FLOOR_FACTOR, error_floor_level, fig2_levels, paper_rule_verdicts
 from ikgeo.analysis.paper_statements import (
-    FLOOR_FACTOR,
     TREND,
-    divergence_level,
-    error_floor_level,
-    fig2_levels,
     nu_rows,
-    paper_rule_verdicts,
     pooled_verdicts,
     sensitivity_verdicts,
     undertrained_cells,
 )
 from ikgeo.analysis.size_ablation import findings
+from ikgeo.analysis.t_bar_rule import divergence_level
 from ikgeo.paths import read_results, results_dir, write_json
 from ikgeo.presets import get_preset
 from ikgeo.reference import paper_values
