@@ -151,12 +151,18 @@ def test_t_bar_paragraphs_when_the_levels_coincide(committed):
     assert row == ["Line", "70", "70", "99", "+10.0 %"]
 
 
+def _fixed_level(result: dict, level: int) -> dict:
+    """A copy of ``result`` as the study writes it with one fixed t̄ for every family."""
+    edited = copy.deepcopy(result)
+    edited["params"]["t_bar"] = level
+    for e in edited["families"].values():
+        e.update(t_bar=level, divergence=None)
+    return edited
+
+
 def test_t_bar_paragraphs_for_a_fixed_level(committed):
     _, r = committed
-    edited = copy.deepcopy(r)
-    edited["params"]["t_bar"] = 50
-    for e in edited["families"].values():
-        e.update(t_bar=50, divergence=None)
+    edited = _fixed_level(r, 50)
     rule, table, _ = page.t_bar_paragraphs(edited)
     assert rule == "t̄ is fixed at 50 for every family, so there is no rule to apply."
     assert {row[1] for row in _rows(table)} == {"50"}  # no T − 1 mark without the rule
@@ -293,10 +299,7 @@ def test_accuracy_table_has_a_row_per_family_with_the_files_values(committed):
 
 def test_accuracy_table_for_a_fixed_level(committed):
     robot, r = committed
-    edited = copy.deepcopy(r)
-    edited["params"]["t_bar"] = 50
-    for e in edited["families"].values():
-        e.update(t_bar=50, divergence=None)
+    edited = _fixed_level(r, 50)
     table = page.accuracy_table(edited, robot)
     assert _header(table)[1] == "t̄ (fixed)" and {row[1] for row in _rows(table)} == {"50"}
 
