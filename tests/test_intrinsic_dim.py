@@ -182,6 +182,28 @@ def test_local_pca_reads_a_flat_disc_as_two_dimensional():
     assert np.all(local_pca_dimensions(local_pca_spectra(q, 20), 0.99) == 2)
 
 
+def test_baselines_read_a_curved_surface_as_two_dimensional_and_need_enough_distinct_points():
+    """On 400 points of a curved 2-D surface in R^6 every neighbourhood estimate lies within 0.5 of 2 (local PCA
+    exactly 2 at 90 %); below MIN_POINTS distinct points (duplicates merged) every estimate is NaN, and no
+    warning is raised on either cloud."""
+    import warnings
+
+    from ikgeo.analysis.neighbourhood import MIN_POINTS, baselines
+
+    rng = np.random.default_rng(1)
+    u = rng.uniform(-1, 1, size=(400, 2))
+    q = np.c_[u, np.sin(u[:, :1]), np.cos(u[:, 1:]), u[:, :1] * u[:, 1:], np.zeros((400, 1))]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        est = baselines(q)
+        few = baselines(np.repeat(q[: MIN_POINTS - 1], 3, axis=0))  # 3·(MIN_POINTS−1) rows, MIN_POINTS−1 distinct
+    assert set(est) == {"mle_nn2", "mle_nn10", "pca90", "pca99", "twonn"}
+    assert all(abs(v - 2) < 0.5 for v in est.values()), est
+    assert est["pca90"] == 2
+    assert all(np.isnan(v) for v in few.values()), few
+    assert not np.isnan(baselines(q[:MIN_POINTS])["mle_nn10"])
+
+
 def test_valid_samples_wraps_and_keeps_only_samples_near_the_constraint(robot, rng):
     """The baselines' validity rule: a configuration on the manifold (shifted by 2π) passes, wrapped back to
     its in-limit representative; one 0.3 rad off in every joint fails; a family that leaves the orientation free ignores it."""

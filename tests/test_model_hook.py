@@ -86,7 +86,7 @@ def test_id_estimates_do_not_depend_on_what_ran_before_them(smoke):
         assert e["seed_spread"]["exact_draws"] == sum(
             v == e["analytic_id"] for v in e["seed_spread"]["score_svd_dagger"]
         )
-    with pytest.raises(ValueError, match="spread_draws must be ≥ 0"):
+    with pytest.raises(ValueError, match="spread_draws must be an integer ≥ 0"):
         run_id_study("ur5", "smoke", **{**kw, "spread_draws": -1})
 
 
@@ -95,3 +95,18 @@ def test_a_model_of_the_wrong_shape_is_refused(smoke):
         model_for("panda", "smoke", smoke)
     with pytest.raises(TypeError, match="model must be an ikgeo.diffusion.TrainedModel"):
         model_for("ur5", "smoke", smoke.denoiser)
+
+
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        ({"seed": 1.5}, r"seed must be an integer ≥ 0, got 1\.5"),
+        ({"baseline_samples": True}, "baseline_samples must be an integer ≥ 12, got True"),
+        ({"baseline_samples": 11}, "baseline_samples must be an integer ≥ 12, got 11"),
+        ({"K": 0}, "K must be an integer ≥ 1, got 0"),
+        ({"baseline_samples": 12, "t": 0}, "t must be an integer in 1…99, got 0"),  # 12 passes; t fails next
+    ],
+)
+def test_the_id_study_names_each_bad_parameter(smoke, bad, match):
+    with pytest.raises(ValueError, match=match):
+        run_id_study("ur5", "smoke", **{"write": False, "progress": False, **bad})

@@ -154,7 +154,7 @@ def test_summary_page_reads_the_sections_results(smoke_env):
 def test_bad_parameter_fails_in_first_cell(smoke_env):
     import papermill as pm
 
-    with pytest.raises(pm.PapermillExecutionError, match="t must be in 1…99"):
+    with pytest.raises(pm.PapermillExecutionError, match="t must be an integer in 1…99"):
         book.execute(
             ["intrinsic_dimension"], ["ur5"], "smoke", parameters={"t": 0}, out_dir=smoke_env / "bad", progress=False
         )
@@ -169,7 +169,7 @@ def test_parallel_execution_reports_a_notebook_error(smoke_env):
     """Two notebooks at once (one kernel per process): a failing one raises its own error, and no page is left."""
     import papermill as pm
 
-    with pytest.raises(pm.PapermillExecutionError, match="t must be in 1…99"):
+    with pytest.raises(pm.PapermillExecutionError, match="t must be an integer in 1…99"):
         book.execute(
             ["intrinsic_dimension"],
             ["ur5", "panda"],

@@ -23,17 +23,6 @@ def _rows(table: str) -> list[list[str]]:
     return [[c.strip() for c in line.strip("|").split(" | ")] for line in lines[2:]]
 
 
-def test_check_parameters_names_the_bad_one():
-    page.check_parameters(0, 400)  # the page's defaults pass
-    with pytest.raises(ValueError, match=r"seed must be an integer, got 1\.5"):
-        page.check_parameters(1.5, 400)
-    with pytest.raises(ValueError, match="baseline_samples must be an integer, got True"):
-        page.check_parameters(0, True)
-    with pytest.raises(ValueError, match="baseline_samples must be ≥ 12, got 11"):
-        page.check_parameters(0, 11)
-    page.check_parameters(0, 12)
-
-
 def test_glued_values_come_from_the_file(committed):
     _, r = committed
     values = page.glued_values(r)

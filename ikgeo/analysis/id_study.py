@@ -33,12 +33,13 @@ from collections.abc import Sequence
 
 import numpy as np
 import torch
-from scipy.stats import bootstrap
 
 from ikgeo import data
-from ikgeo.analysis.neighbourhood import _baselines
+from ikgeo._checks import check_int
+from ikgeo.analysis.neighbourhood import MIN_POINTS, baselines
 from ikgeo.analysis.score_anatomy import score_anatomy
 from ikgeo.analysis.score_svd import score_svd
+from ikgeo.analysis.stats import median_ci
 from ikgeo.config import Preset
 from ikgeo.constraints import FAMILY_NAMES, Constraint
 from ikgeo.diffusion import TrainedModel, model_for
@@ -53,6 +54,7 @@ __all__ = [
     "valid_samples",
     "draw_streams",
     "SPREAD_DRAWS",
+    "BASELINE_MIN_SAMPLES",
     "T_SWEEP",
     "K_SWEEP",
     "VALID_POS_MM",
@@ -78,6 +80,8 @@ VALID_POS_MM = 20.0
 VALID_ORN_DEG = 5.0
 # how many times the Score-SVD estimate is redrawn (samples and perturbations) to show its spread
 SPREAD_DRAWS = 20
+# the fewest model samples per target drawn for the neighbourhood baselines (they need MIN_POINTS valid ones)
+BASELINE_MIN_SAMPLES = MIN_POINTS
 # what a stream draws (the second entry of its seed)
 _SAMPLES, _PERTURBATIONS = 0, 1
 
@@ -111,22 +115,12 @@ def select_samples(
     return tids, np.stack(qs)
 
 
-def _median_ci(values: np.ndarray, seed: int) -> list[float]:
-    """95 % bootstrap CI of the median of ``values`` (scipy.stats.bootstrap, percentile)."""
+def _ci_bounds(values: np.ndarray, seed: int) -> list[float]:
+    """[low, high] of the 95 % interval of :func:`ikgeo.analysis.stats.median_ci` over the finite per-target
+    values (one value per target, so resampling values resamples targets); [NaN, NaN] without any."""
     values = np.asarray(values, dtype=float)
-    values = values[np.isfinite(values)]
-    if len(values) < 2 or np.all(values == values[0]):
-        v = float(values[0]) if len(values) else float("nan")
-        return [v, v]
-    res = bootstrap(
-        (values,),
-        np.median,
-        confidence_level=0.95,
-        n_resamples=2000,
-        method="percentile",
-        random_state=np.random.default_rng(seed),
-    )
-    return [float(res.confidence_interval.low), float(res.confidence_interval.high)]
+    ci = median_ci(values[np.isfinite(values)], seed)
+    return [float("nan")] * 2 if ci is None else [ci["ci_low"], ci["ci_high"]]
 
 
 def valid_samples(robot: Robot, constraint: Constraint, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -215,16 +209,12 @@ def run_id_study(
 
     robot = load_robot(robot) if isinstance(robot, str) else robot
     preset = get_preset(preset)
+    check_int(K, "K", 1)
+    check_int(seed, "seed", 0)
+    check_int(baseline_samples, "baseline_samples", BASELINE_MIN_SAMPLES)
+    check_int(spread_draws, "spread_draws", 0)
     tm = model_for(robot, preset, model)
-    for name, v in (("t", t), ("K", K), ("spread_draws", spread_draws)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
-            raise ValueError(f"{name} must be an integer, got {v!r}")
-    if spread_draws < 0:
-        raise ValueError(f"spread_draws must be ≥ 0 (0: no spread), got {spread_draws}")
-    if not 1 <= t <= tm.schedule.T - 1:
-        raise ValueError(f"t must be in 1…{tm.schedule.T - 1}, got {t}")
-    if K < 1:
-        raise ValueError(f"K must be a positive integer, got {K}")
+    check_int(t, "t", 1, tm.schedule.T - 1)  # the range is the model's schedule
     ev = data.build(robot, preset, "eval", progress=progress)
     dp = preset.data
     result = {
@@ -263,14 +253,14 @@ def run_id_study(
         for i, tid in enumerate(tids):
             qi, ok = valid_samples(robot, Constraint(fam, ev.target_p[tid], ev.target_R[tid]), qs[i])
             valid_total += int(ok.sum())
-            for k, v in _baselines(qi[ok]).items():
+            for k, v in baselines(qi[ok]).items():
                 base[k].append(v)
         per_target.update({k: np.asarray(v) for k, v in base.items()})
         sv = res["singular_values"]
         entry = {"analytic_id": analytic}
         entry.update({k: float(np.nanmedian(v)) if np.isfinite(v).any() else None for k, v in per_target.items()})
         entry["per_target"] = {k: [None if not np.isfinite(x) else float(x) for x in v] for k, v in per_target.items()}
-        entry["ci"] = {k: _median_ci(v, seed) for k, v in per_target.items()}
+        entry["ci"] = {k: _ci_bounds(v, seed) for k, v in per_target.items()}
         entry["spectrum_mean"] = sv.mean(axis=0).tolist()
         entry["spectrum_sd"] = sv.std(axis=0).tolist()
         entry["valid_fraction"] = valid_total / (len(tids) * baseline_samples)

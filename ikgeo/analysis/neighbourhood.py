@@ -5,14 +5,14 @@ scikit-dimension's ``lPCA``)."""
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
-__all__ = ["LOCAL_PCA_NEIGHBOURS", "local_pca_dimensions", "local_pca_spectra"]
+__all__ = ["LOCAL_PCA_NEIGHBOURS", "MIN_POINTS", "baselines", "local_pca_dimensions", "local_pca_spectra"]
 
 # neighbourhood size of the local-PCA baselines
 LOCAL_PCA_NEIGHBOURS = 20
+# the fewest distinct points the estimates take: MLE with 10 neighbours needs 11 besides the point itself
+MIN_POINTS = 12
 
 
 def local_pca_spectra(q: np.ndarray, n_neighbors: int) -> np.ndarray:
@@ -37,22 +37,22 @@ def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
     return (share < ratio).sum(axis=1) + 1
 
 
-def _baselines(q: np.ndarray) -> dict[str, float]:
+def baselines(q: np.ndarray) -> dict[str, float]:
     """Neighbourhood estimates of one point cloud q (N,n) in joint space: MLE and TwoNN from scikit-dimension,
-    local PCA batched (:func:`local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``)."""
+    local PCA batched (:func:`local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``). Every
+    estimate is NaN for fewer than ``MIN_POINTS`` distinct points. Duplicates are merged first: a zero distance
+    makes MLE and TwoNN undefined, and with them gone and ``MIN_POINTS`` points none of scikit-dimension's
+    warnings (neighbours ≥ points, duplicate points) can arise, so none is filtered."""
     import skdim
 
-    q = np.unique(np.round(q, 9), axis=0)  # zero distances make MLE and TwoNN return NaN
+    q = np.unique(np.round(q, 9), axis=0)
     out = {k: float("nan") for k in ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn")}
-    if len(q) < 12:
+    if len(q) < MIN_POINTS:
         return out
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        out["mle_nn2"] = float(skdim.id.MLE().fit(q, n_neighbors=2).dimension_)
-        out["mle_nn10"] = float(skdim.id.MLE().fit(q, n_neighbors=10).dimension_)
-        nn = min(LOCAL_PCA_NEIGHBOURS, len(q) - 1)
-        spectra = local_pca_spectra(q, nn)
-        out["pca90"] = float(np.median(local_pca_dimensions(spectra, 0.90)))
-        out["pca99"] = float(np.median(local_pca_dimensions(spectra, 0.99)))
-        out["twonn"] = float(skdim.id.TwoNN().fit(q).dimension_)
+    out["mle_nn2"] = float(skdim.id.MLE().fit(q, n_neighbors=2).dimension_)
+    out["mle_nn10"] = float(skdim.id.MLE().fit(q, n_neighbors=10).dimension_)
+    spectra = local_pca_spectra(q, min(LOCAL_PCA_NEIGHBOURS, len(q) - 1))
+    out["pca90"] = float(np.median(local_pca_dimensions(spectra, 0.90)))
+    out["pca99"] = float(np.median(local_pca_dimensions(spectra, 0.99)))
+    out["twonn"] = float(skdim.id.TwoNN().fit(q).dimension_)
     return out

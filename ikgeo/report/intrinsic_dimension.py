@@ -1,4 +1,4 @@
-"""What the intrinsic-dimension page says: its parameter checks, tables and sentences, computed from one arm's
+"""What the intrinsic-dimension page says: its tables and sentences, computed from one arm's
 ``intrinsic_dim.json`` (:func:`ikgeo.analysis.id_study.run_id_study`)."""
 
 from __future__ import annotations
@@ -12,7 +12,6 @@ from ikgeo.reference import paper_values
 from ikgeo.report._format import markdown_table, verdict_table, versus, word_list
 
 __all__ = [
-    "check_parameters",
     "glued_values",
     "estimates_table",
     "dagger_sentence",
@@ -26,16 +25,6 @@ __all__ = [
 _TABLE_ESTIMATORS = ("mle_nn2", "mle_nn10", "pca90", "pca99", "twonn", "score_svd", "score_svd_dagger")
 _FRAGILE_FRACTION = 0.75  # a family with fewer exact single samples than this is named in the anatomy paragraph
 _LOOSE_ROW = 0.85  # a constraint row below this share of the median off-torus strength counts as loose
-
-
-def check_parameters(seed: int, baseline_samples: int) -> None:
-    """Raise ValueError for a ``seed`` or ``baseline_samples`` that is not an integer, or ``baseline_samples`` < 12
-    (the page's checks that :func:`~ikgeo.analysis.id_study.run_id_study` does not make)."""
-    for name, value in (("seed", seed), ("baseline_samples", baseline_samples)):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"{name} must be an integer, got {value!r}")
-    if baseline_samples < 12:
-        raise ValueError(f"baseline_samples must be ≥ 12, got {baseline_samples}")
 
 
 def _label(family: str) -> str:
