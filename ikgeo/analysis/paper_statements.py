@@ -10,13 +10,12 @@ project's threshold in the claim."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 from scipy.stats import spearmanr
 
-from ikgeo.analysis._verdicts import _NAME, _UNIT, FACTOR, _label, _verdict
+from ikgeo.analysis._verdicts import _NAME, _UNIT, FACTOR, _label, _verdict, inside_paper_range
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
+from ikgeo.analysis.nu_comparison import nu_rows
 from ikgeo.analysis.size_ablation import random_rotation_median_deg, undertrained
 from ikgeo.constraints import FAMILIES
 from ikgeo.reference import paper_reference, paper_values
@@ -25,7 +24,6 @@ from ikgeo.robots import ROBOTS
 __all__ = [
     "BASELINES",
     "TREND",
-    "nu_rows",
     "pooled_verdicts",
     "sensitivity_verdicts",
     "undertrained_cells",
@@ -38,66 +36,6 @@ TREND = 0.5  # this project's threshold: a rank correlation that counts as a tre
 def _statements() -> dict:
     """The interpolation study's numbers as the paper's text states them (``paper.yaml``)."""
     return paper_reference()["interpolation_statements"]
-
-
-def _inside(value: float, bounds: Sequence[float], digits: int = 2) -> bool:
-    """``value`` inside the paper's range ``bounds`` (low, high) to the paper's rounding: half a unit of its last
-    (``digits``-th) decimal either side, so that a value the paper would print as its end point counts as inside."""
-    half = 0.5 * 10.0**-digits
-    return bounds[0] - half <= value < bounds[1] + half
-
-
-def _separation(rho: float | None, nu: float | None) -> float | None:
-    """ν_med / ρ_med: close to the median latent separation ‖x_b − x_a‖ of the endpoint pairs, since
-    ν = ρ ‖x_b − x_a‖ at every sample of a path; None where ρ_med is 0 or missing."""
-    return nu / rho if rho and nu is not None else None
-
-
-def nu_rows(res: dict, robot: str) -> list[dict]:
-    """ν_med of every condition of one arm's ``interpolation.json`` beside the paper's (Table tab:sensitivity), with
-    the pieces ν = ρ ‖x_b − x_a‖ splits into: ``{robot, family, t_bar, nu, paper_nu, rho, paper_rho, sep,
-    paper_sep, latent_distance, inside, lowest}``, ``sep`` = ν_med / ρ_med (:func:`_separation`, the paper's too),
-    ``latent_distance`` the measured median ‖x_b − x_a‖, ``inside``: ν_med within the paper's per-condition range
-    (Section sec:interpolation, to its rounding), and ``lowest`` the lowest-error comparison on the held-out targets
-    (``{t_bar, nu, latent_distance, rho, table_nu, table_latent_distance, table_rho}``; None where the study ran
-    without it)."""
-    table, bounds = paper_values("interpolation_sensitivity", robot), _statements()["nu_range"]
-    rows = []
-    for f, e in res["families"].items():
-        p = table.get(f) or {}
-        rows.append(
-            {
-                "robot": robot,
-                "family": f,
-                "t_bar": e["t_bar"],
-                "nu": e["nu_med"],
-                "paper_nu": p.get("nu_med"),
-                "rho": e["rho_med"],
-                "paper_rho": p.get("rho_med"),
-                "sep": _separation(e["rho_med"], e["nu_med"]),
-                "paper_sep": _separation(p.get("rho_med"), p.get("nu_med")),
-                "latent_distance": e.get("latent_distance_med"),
-                "inside": e["nu_med"] is not None and _inside(e["nu_med"], bounds),
-                "lowest": _lowest(e.get("lowest_error")),
-            }
-        )
-    return rows
-
-
-def _lowest(low: dict | None) -> dict | None:
-    """The ν pieces of one condition's lowest-error comparison (``lowest_error`` of ``interpolation.json``)."""
-    if low is None:
-        return None
-    table = low["at_table_t_bar"]
-    return {
-        "t_bar": low["t_bar"],
-        "nu": low["nu_med"],
-        "rho": low["rho_med"],
-        "latent_distance": low["latent_distance_med"],
-        "table_nu": table["nu_med"],
-        "table_rho": table["rho_med"],
-        "table_latent_distance": table["latent_distance_med"],
-    }
 
 
 def _overlap(a: dict, b: dict) -> bool:
@@ -132,7 +70,9 @@ def sensitivity_verdicts(res: dict, robot: str) -> list[dict]:
         vals = {f: e["lin"][metric]["median"] for f, e in fams.items() if e["lin"].get(metric)}
         checked += len(vals)
         miss += [
-            f"{_label(f)} {_NAME[metric]}: {v:.2f}{_UNIT[metric]}" for f, v in vals.items() if not _inside(v, bounds)
+            f"{_label(f)} {_NAME[metric]}: {v:.2f}{_UNIT[metric]}"
+            for f, v in vals.items()
+            if not inside_paper_range(v, bounds)
         ]
         if vals:
             spans.append(f"{min(vals.values()):.2f}–{max(vals.values()):.2f}{_UNIT[metric]}")

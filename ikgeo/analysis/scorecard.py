@@ -41,9 +41,9 @@ from collections.abc import Sequence
 from ikgeo.analysis._verdicts import _NAME, _UNIT, CLOSE, FACTOR, _label, _verdict
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
 from ikgeo.analysis.level_coincidence import FLOOR_FACTOR, error_floor_level, fig2_levels, paper_rule_verdicts
+from ikgeo.analysis.nu_comparison import nu_rows
 from ikgeo.analysis.paper_statements import (
     TREND,
-    nu_rows,
     pooled_verdicts,
     sensitivity_verdicts,
     undertrained_cells,

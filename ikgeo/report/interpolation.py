@@ -5,11 +5,9 @@ tables against the paper's, and the section's claims."""
 
 from __future__ import annotations
 
-from statistics import median
-
 import numpy as np
 
-from ikgeo.analysis.paper_statements import _inside
+from ikgeo.analysis.nu_comparison import comparison_rows, level_effect
 from ikgeo.analysis.scorecard import FACTOR, RHO_GAP, error_ratios, interp_verdicts, t_bar_margins
 from ikgeo.analysis.t_bar_rule import CLOSE
 from ikgeo.constraints import FAMILIES
@@ -159,8 +157,9 @@ def levels_comparison_table(result: dict) -> str:
     )
 
 
-def _ratio(a: float | None, b: float | None) -> float | None:
-    return b / a if a and b is not None else None
+def _labels(rows: list[dict]) -> str:
+    """The families of ``rows`` (of :func:`ikgeo.analysis.nu_comparison.level_effect`) as a list in words."""
+    return word_list(_label(r["family"]) for r in rows)
 
 
 def levels_comparison_sentence(result: dict) -> str:
@@ -170,36 +169,28 @@ def levels_comparison_sentence(result: dict) -> str:
     the change in ν follows the separation or ρ (ν = ‖x_b − x_a‖·ρ); then how many ν_med lie in the paper's
     per-condition range at each level, and which families lie outside it at both levels (where the level does not
     explain it) or at the lowest-error level only. Empty where the file has no lowest-error comparison."""
-    compared = _compared(result)
-    if not compared:
+    effect = level_effect(comparison_rows(result))
+    if effect is None:
         return ""
-    fams = result["families"]
-    same = [f for f, low in compared.items() if low["t_bar"] == fams[f]["t_bar"]]
-    differ = [f for f in compared if f not in same]
     parts = []
-    if same:
-        parts.append(f"The two levels coincide on {word_list(map(_label, same))}: one measurement, shown twice.")
+    if effect["same"]:
+        parts.append(f"The two levels coincide on {_labels(effect['same'])}: one measurement, shown twice.")
+    differ, larger = effect["differ"], effect["larger"]
     if differ:
-        tab = {f: compared[f]["at_table_t_bar"] for f in differ}
-        larger = [f for f in differ if compared[f]["nu_med"] > tab[f]["nu_med"]]
-        with_sep = [f for f in larger if compared[f]["latent_distance_med"] > tab[f]["latent_distance_med"]]
         text = (
             f"Where the two levels differ, ν_med is larger at the lowest-error level on {len(larger)} of "
             f"{len(differ)} families"
         )
-        text += f" ({word_list(map(_label, larger))})" if larger else ""
+        text += f" ({_labels(larger)})" if larger else ""
         text += (
-            f", and the median latent separation ‖x_b − x_a‖ is larger too on {len(with_sep)} of those."
+            f", and the median latent separation ‖x_b − x_a‖ is larger too on {len(effect['larger_separation'])} "
+            "of those."
             if larger
             else "."
         )
         parts.append(text)
-        factors = {
-            key: [r for r in (_ratio(tab[f][key], compared[f][key]) for f in differ) if r is not None and r > 0]
-            for key in ("nu_med", "latent_distance_med", "rho_med")
-        }
-        if all(factors.values()):
-            nu_f, sep_f, rho_f = (median(factors[k]) for k in ("nu_med", "latent_distance_med", "rho_med"))
+        nu_f, sep_f, rho_f = (effect["factors"][k] for k in ("nu", "latent_distance", "rho"))
+        if None not in (nu_f, sep_f, rho_f):
             source = (
                 "the latent separation more than the decoder's sensitivity ρ"
                 if abs(np.log(sep_f)) >= abs(np.log(rho_f))
@@ -211,30 +202,23 @@ def levels_comparison_sentence(result: dict) -> str:
                 f"follows {source}."
             )
     bounds = paper_reference()["interpolation_statements"]["nu_range"]
-    n = len(compared)
-    at_table = sum(_inside(low["at_table_t_bar"]["nu_med"], bounds) for low in compared.values())
-    at_low = sum(_inside(low["nu_med"], bounds) for low in compared.values())
     pooled = paper_reference()["interpolation_statements"]["nu_pooled_median"]
-    med_table = median(low["at_table_t_bar"]["nu_med"] for low in compared.values())
-    med_low = median(low["nu_med"] for low in compared.values())
+    n, inside, med = len(effect["tested"]), effect["inside"], effect["median_nu"]
     parts.append(
-        f"On these targets ν_med lies in the paper's per-condition range {bounds[0]:g}–{bounds[1]:g} on {at_table} "
-        f"of {n} families at the table's level and on {at_low} of {n} at the lowest-error level; its median over "
-        f"the families is {med_table:.2f} at the table's level and {med_low:.2f} at the lowest-error level (the "
-        f"paper's over both arms: {pooled:g})."
+        f"On these targets ν_med lies in the paper's per-condition range {bounds[0]:g}–{bounds[1]:g} on "
+        f"{inside['table']} of {n} families at the table's level and on {inside['lowest']} of {n} at the "
+        f"lowest-error level; its median over the families is {med['table']:.2f} at the table's level and "
+        f"{med['lowest']:.2f} at the lowest-error level (the paper's over both arms: {pooled:g})."
     )
-    outside = [f for f, low in compared.items() if not _inside(low["nu_med"], bounds)]
-    both = [f for f in outside if not _inside(compared[f]["at_table_t_bar"]["nu_med"], bounds)]
-    only_low = [f for f in outside if f not in both]
+    both, only_low = effect["outside_both"], effect["outside_lowest_only"]
     if both:
         parts.append(
-            f"{word_list(map(_label, both))} {'lies' if len(both) == 1 else 'lie'} outside the range at both "
+            f"{_labels(both)} {'lies' if len(both) == 1 else 'lie'} outside the range at both "
             "levels, so there the choice of level does not explain ν_med outside the paper's range."
         )
     if only_low:
         parts.append(
-            f"{word_list(map(_label, only_low))} {'lies' if len(only_low) == 1 else 'lie'} outside it at the "
-            "lowest-error level only."
+            f"{_labels(only_low)} {'lies' if len(only_low) == 1 else 'lie'} outside it at the lowest-error level only."
         )
     return " ".join(parts)
 

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from ikgeo.analysis.nu_comparison import level_effect
 from ikgeo.analysis.scorecard import (
     FACTOR,
     TO_EXPLAIN,
@@ -146,38 +147,29 @@ def t_bar_test(rows: Sequence[dict]) -> list[str]:
     the lowest-error one (medians over conditions of the per-condition ratios), and how many conditions lie above
     the paper's ν range at each level on the same targets."""
     hi = paper_reference()["interpolation_statements"]["nu_range"][1]
-    tested = [r for r in rows if r["lowest"] is not None]
-    if not tested:
+    effect = level_effect(rows)
+    if effect is None:
         return [
             "These results were measured without the lowest-error comparison, so the inversion level is not "
             "tested as a cause of ν here."
         ]
-    differ = [r for r in tested if r["lowest"]["t_bar"] != r["t_bar"]]
+    tested, differ = effect["tested"], effect["differ"]
     if not differ:
         return [
             f"On all {len(tested)} conditions the level of lowest decoded error is the paper's level itself, "
             "so the choice of t̄ cannot account for ν here."
         ]
-
-    def ratio(key: str, table_key: str) -> float:
-        return float(np.median([r["lowest"][key] / r["lowest"][table_key] for r in differ]))
-
-    nu_x, sep_x, rho_x = (
-        ratio("nu", "table_nu"),
-        ratio("latent_distance", "table_latent_distance"),
-        ratio("rho", "table_rho"),
-    )
-    higher = sum(r["lowest"]["nu"] > r["lowest"]["table_nu"] for r in differ)
-    above_table = sum(r["lowest"]["table_nu"] > hi for r in tested)
-    above_low = sum(r["lowest"]["nu"] > hi for r in tested)
-    levels = sorted({r["lowest"]["t_bar"] for r in differ})
+    nu_x, sep_x, rho_x = (_num(effect["factors"][k], 2) for k in ("nu", "latent_distance", "rho"))
+    higher = len(effect["larger"])
+    above_table, above_low = effect["above"]["table"], effect["above"]["lowest"]
+    levels = effect["levels"]
     out = [
         "Is the inversion level the cause? The interpolation study also picks the level of lowest decoded error "
         "(on targets it then does not report) and measures ν there on the other targets, beside the paper's level "
         f"on those same targets. The two levels differ on {len(differ)} of {len(tested)} conditions (lowest-error "
         f"levels {', '.join(map(str, levels))}). There, going from the paper's level to the lowest-error one "
-        f"multiplies ν_med by {nu_x:.2f} (median over those conditions; higher on {higher} of {len(differ)}), the "
-        f"latent separation ‖x_b − x_a‖ by {sep_x:.2f} and ρ_med by {rho_x:.2f}. On the held-out targets ν_med "
+        f"multiplies ν_med by {nu_x} (median over those conditions; higher on {higher} of {len(differ)}), the "
+        f"latent separation ‖x_b − x_a‖ by {sep_x} and ρ_med by {rho_x}. On the held-out targets ν_med "
         f"lies above {hi:g} on {above_table} of {len(tested)} conditions at the paper's level and on {above_low} "
         "at the lowest-error level."
     ]
@@ -195,7 +187,7 @@ def t_bar_test(rows: Sequence[dict]) -> list[str]:
     else:
         out.append(
             "So the choice of t̄ does not explain the gap: ν lies above the range at the paper's level at least as "
-            f"often as at the lowest-error one, and the latent separation changes by only ×{sep_x:.2f} between "
+            f"often as at the lowest-error one, and the latent separation changes by only ×{sep_x} between "
             "them. The cause lies elsewhere, and these results do not isolate it."
         )
     return out
