@@ -1,7 +1,7 @@
 """The claim of the paper's Fig. fig:error-svd-tmid-lineplots-main and Section sec:interpolation that two noise
 levels coincide: where the Score-SVD† estimate leaves the analytic ID on the t sweep, and where the decoded
 straight-line paths' error reaches its floor on the t̄ sweep. The levels of each condition, and the verdict on one
-arm."""
+arm; and how clearly that sweep picks its lowest-error level (:func:`t_bar_margins`)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from ikgeo.analysis._verdicts import _label, _verdict
 from ikgeo.analysis.t_bar_rule import divergence_level
 
-__all__ = ["FLOOR_FACTOR", "error_floor_level", "fig2_levels", "paper_rule_verdicts"]
+__all__ = ["FLOOR_FACTOR", "error_floor_level", "fig2_levels", "paper_rule_verdicts", "t_bar_margins"]
 
 FLOOR_FACTOR = 1.5  # this project's threshold: a path error at its floor is within 1.5× of its lowest on the t̄ grid
 
@@ -98,3 +98,28 @@ def paper_rule_verdicts(id_res: dict, interp_res: dict, robot: str) -> list[dict
             + ", ".join(f"{_label(r['family'])} {r['divergence'] or '–'} / {r['floor'] or '–'}" for r in rows),
         )
     ]
+
+
+def t_bar_margins(res: dict) -> list[dict]:
+    """How clearly the t̄ sweep of ``interpolation.json`` picks each family's lowest-error level
+    (``lowest_error.t_bar``, chosen on the sweep's targets): one row per family with ``family``, ``t_bar`` (the
+    table's level), ``lowest_error`` (the lowest-error level), ``runner_up`` (the other grid level with the
+    lowest sweep median) and ``margin``, the runner-up's sweep median (``sweep.all``) over the lowest-error one's
+    minus 1 (0.05 = 5 % higher). ``lowest_error``, ``runner_up`` and ``margin`` are None where the family has no
+    lowest-error comparison or its sweep has a single level."""
+    rows = []
+    for f, e in res["families"].items():
+        medians = {int(k): v for k, v in e["sweep"]["all"].items()}
+        best = (e.get("lowest_error") or {}).get("t_bar")
+        others = sorted((t for t in medians if t != best), key=medians.get)
+        weighed = best in medians and bool(others)
+        rows.append(
+            {
+                "family": f,
+                "t_bar": e["t_bar"],
+                "lowest_error": best,
+                "runner_up": others[0] if weighed else None,
+                "margin": medians[others[0]] / medians[best] - 1 if weighed and medians[best] else None,
+            }
+        )
+    return rows

@@ -40,7 +40,13 @@ from collections.abc import Sequence
 
 from ikgeo.analysis._verdicts import _NAME, _UNIT, CLOSE, FACTOR, _label, _verdict
 from ikgeo.analysis.id_study import ESTIMATOR_LABELS
-from ikgeo.analysis.level_coincidence import FLOOR_FACTOR, error_floor_level, fig2_levels, paper_rule_verdicts
+from ikgeo.analysis.level_coincidence import (
+    FLOOR_FACTOR,
+    error_floor_level,
+    fig2_levels,
+    paper_rule_verdicts,
+    t_bar_margins,
+)
 from ikgeo.analysis.nu_comparison import nu_rows
 from ikgeo.analysis.paper_statements import (
     TREND,
@@ -195,31 +201,6 @@ def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
                         "ratio": ours / ref,
                     }
                 )
-    return rows
-
-
-def t_bar_margins(res: dict) -> list[dict]:
-    """How clearly the t̄ sweep of ``interpolation.json`` picks each family's lowest-error level
-    (``lowest_error.t_bar``, chosen on the sweep's targets): one row per family with ``family``, ``t_bar`` (the
-    table's level), ``lowest_error`` (the lowest-error level), ``runner_up`` (the other grid level with the
-    lowest sweep median) and ``margin``, the runner-up's sweep median (``sweep.all``) over the lowest-error one's
-    minus 1 (0.05 = 5 % higher). ``lowest_error``, ``runner_up`` and ``margin`` are None where the family has no
-    lowest-error comparison or its sweep has a single level."""
-    rows = []
-    for f, e in res["families"].items():
-        medians = {int(k): v for k, v in e["sweep"]["all"].items()}
-        best = (e.get("lowest_error") or {}).get("t_bar")
-        others = sorted((t for t in medians if t != best), key=medians.get)
-        weighed = best in medians and bool(others)
-        rows.append(
-            {
-                "family": f,
-                "t_bar": e["t_bar"],
-                "lowest_error": best,
-                "runner_up": others[0] if weighed else None,
-                "margin": medians[others[0]] / medians[best] - 1 if weighed and medians[best] else None,
-            }
-        )
     return rows
 
 

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ikgeo.analysis.level_coincidence import t_bar_margins
 from ikgeo.analysis.nu_comparison import comparison_rows, level_effect
-from ikgeo.analysis.scorecard import FACTOR, RHO_GAP, error_ratios, interp_verdicts, t_bar_margins
+from ikgeo.analysis.scorecard import FACTOR, RHO_GAP, error_ratios, interp_verdicts
 from ikgeo.analysis.t_bar_rule import CLOSE
 from ikgeo.constraints import FAMILIES
 from ikgeo.paths import results_dir
@@ -101,7 +102,7 @@ def _ties_sentence(margins: list[dict]) -> str:
 
 def t_bar_paragraphs(result: dict) -> list[str]:
     """Where each family's t̄ comes from (:func:`rule_sentence`), then how clearly the sweep picks the
-    lowest-error level (:func:`~ikgeo.analysis.scorecard.t_bar_margins`): the table of each family's table t̄,
+    lowest-error level (:func:`~ikgeo.analysis.level_coincidence.t_bar_margins`): the table of each family's table t̄,
     lowest-error t̄, runner-up and margin, and the sentence naming the ties; without a lowest-error comparison in
     the file, a sentence saying so in their place."""
     margins = t_bar_margins(result)
