@@ -153,4 +153,5 @@ def test_id_vs_interp_draws_the_id_sweep_over_the_error_floor(result):
 
 def test_id_vs_interp_draws_nothing_without_id_results(result):
     assert plots.id_vs_interp(None, result) is None
+    assert plots.id_vs_interp([], []) is None  # no arm with both results files
     assert not plt.get_fignums()

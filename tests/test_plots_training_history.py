@@ -48,6 +48,13 @@ def test_training_history_draws_ratios_and_exact_shares_per_checkpoint(robot):
         plt.close(fig)
 
 
+def test_width_probe_draws_nothing_without_a_probe():
+    import matplotlib.pyplot as plt
+
+    assert plots.width_probe(None) is None
+    assert not plt.get_fignums()
+
+
 def test_width_probe_draws_both_networks_against_training_work():
     probe = read_results("cpu", "panda", "width_probe")
     fig = plots.width_probe(probe, factor=2.0)

@@ -148,6 +148,10 @@ def test_arms_with_both_keeps_the_complete_arms(committed):
     assert page.arms_with_both(ids, interps) == (ids, interps)
     assert page.arms_with_both(ids, [None, interps[1]]) == ([ids[1]], [interps[1]])
     assert page.arms_with_both([None, None], interps) == ([], [])
+    assert page.id_vs_interp_notes(ids, [None, interps[1]]) == []
+    assert page.id_vs_interp_notes([None, None], interps) == [
+        "No arm has both an intrinsic-dimension and an interpolation results file yet."
+    ]
 
 
 def test_paper_ratio_rows_go_robot_after_robot(committed):

@@ -204,16 +204,22 @@ def error_ratios(section: str, res: dict, robot: str) -> list[dict]:
     return rows
 
 
+def _over_factor(ratios: list[dict], value_digits: int, ratio_digits: int) -> list[str]:
+    """The rows of :func:`error_ratios` more than ``FACTOR``× the paper's, named ("Plane position: 1.23 vs 0.5 mm
+    (×2.5)"), this run's error to ``value_digits`` and the ratio to ``ratio_digits`` decimals."""
+    return [
+        f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.{value_digits}f} vs {r['paper']:g}"
+        f"{_UNIT[r['metric']]} (×{r['ratio']:.{ratio_digits}f})"
+        for r in ratios
+        if r["ratio"] > FACTOR
+    ]
+
+
 def interp_verdicts(res: dict, robot: str) -> list[dict]:
     """Claims of Section "Linear latent interpolation" on one arm's ``interpolation.json``."""
     fams, out = res["families"], []
     ratios = error_ratios("interpolation", res, robot)
-    miss = [
-        f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.2f} vs {r['paper']:g}{_UNIT[r['metric']]} "
-        f"(×{r['ratio']:.1f})"
-        for r in ratios
-        if r["ratio"] > FACTOR
-    ]
+    miss = _over_factor(ratios, value_digits=2, ratio_digits=1)
     out.append(
         _verdict(
             "interpolation",
@@ -268,12 +274,7 @@ def sample_verdicts(res: dict, robot: str) -> list[dict]:
     90th percentile), on how many of the errors the paper's value lies above this run's mean and 90th percentile
     as well, where this run's error is lower whichever of the three the table holds."""
     ratios = error_ratios("samples", res, robot)
-    miss = [
-        f"{_label(r['family'])} {_NAME[r['metric']]}: {r['ours']:.1f} vs {r['paper']:g}{_UNIT[r['metric']]} "
-        f"(×{r['ratio']:.2f})"
-        for r in ratios
-        if r["ratio"] > FACTOR
-    ]
+    miss = _over_factor(ratios, value_digits=1, ratio_digits=2)
     caveat = (
         "the test compares this run's median with the paper's value; Table tab:size-sweep-compare does not state "
         "whether its values are medians, means or another statistic"

@@ -123,8 +123,9 @@ def id_vs_interp(
     """Figure fig:error-svd-tmid-lineplots-main: ID vs t (top) and path error vs t̄ (bottom), with a dotted line
     at the divergence level (:func:`ikgeo.analysis.t_bar_rule.divergence_level`: the t̄ of the interpolation
     table under the paper's rule), none where Score-SVD† never leaves n − k. ``id_result`` / ``interp_result``:
-    one robot's results, or lists of several robots' (overlaid in their colours, as the paper draws both arms); None, and no figure, when ``id_result`` is None (no ID results)."""
-    if id_result is None:
+    one robot's results, or lists of several robots' (overlaid in their colours, as the paper draws both arms); None,
+    and no figure, when ``id_result`` is None or an empty list (no ID results)."""
+    if id_result is None or (isinstance(id_result, list) and not id_result):
         return None
     id_results = id_result if isinstance(id_result, list) else [id_result]
     interp_results = interp_result if isinstance(interp_result, list) else [interp_result]

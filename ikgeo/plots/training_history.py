@@ -125,12 +125,14 @@ def _probe_steps(ax: Axes, xs: Sequence[float], steps: Sequence[int]):
         )
 
 
-def width_probe(probe: dict, factor: float = 2.0) -> Figure:
+def width_probe(probe: dict | None, factor: float = 2.0) -> Figure | None:
     """The preset's run against the wider probe (``probe``: ``width_probe.json``) over training work (parameters ×
     steps): sample and linear-interpolation errors ÷ the paper's, one line per family and metric along the
     run's checkpoints (labelled with their steps; the errors above ``factor`` at its last step drawn dark), the probe's
     values at each of its checkpoints as large open markers joined by a dotted line (its steps labelled at the
-    top); right, the share of targets whose Score-SVD† median equals n − k."""
+    top); right, the share of targets whose Score-SVD† median equals n − k. None, and no figure, without a probe."""
+    if probe is None:
+        return None
     p = probe["params"]
     robot = p["robot"]
     base_x = np.array(p["base_compute"], dtype=float) / 1e9

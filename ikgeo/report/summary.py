@@ -27,8 +27,8 @@ from ikgeo.report.summary_evidence import (
 from ikgeo.robots import ROBOTS
 
 __all__ = [
-    "NO_ARM_WITH_BOTH",
     "arms_with_both",
+    "id_vs_interp_notes",
     "claims_table",
     "dotted_line_note",
     "fig2_table",
@@ -46,8 +46,6 @@ __all__ = [
     "training_history_list",
     "undertrained_table",
 ]
-
-NO_ARM_WITH_BOTH = "No arm has both an intrinsic-dimension and an interpolation results file yet."
 
 
 def results_of(preset: str, robots: Sequence[str], section: str) -> list[dict | None]:
@@ -175,6 +173,14 @@ def arms_with_both(
     the arms' order (both empty when no arm has)."""
     pairs = [(i, j) for i, j in zip(id_results, interp_results) if i is not None and j is not None]
     return [i for i, _ in pairs], [j for _, j in pairs]
+
+
+def id_vs_interp_notes(id_results: Sequence[dict | None], interp_results: Sequence[dict | None]) -> list[str]:
+    """Why the figure of the ID against the path error cannot be drawn, in a list: empty when some arm has both
+    results files (:func:`arms_with_both`)."""
+    if arms_with_both(id_results, interp_results)[0]:
+        return []
+    return ["No arm has both an intrinsic-dimension and an interpolation results file yet."]
 
 
 def paper_ratio_rows(
