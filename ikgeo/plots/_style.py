@@ -67,6 +67,24 @@ def _family_styles(robot: str) -> tuple[dict, dict]:
     return {f: by_k[FAMILIES[f].k] for f in FAMILY_NAMES}, dict(zip(FAMILY_NAMES, "osD^vP*"))
 
 
+def _family_line(
+    ax: Axes, x: Sequence[float], y: Sequence[float], family: str, styles: tuple[dict, dict], ms: float, lw: float
+) -> None:
+    """One family's line in its colour and marker (``styles``: :func:`_family_styles`), dashed for SE(3), labelled
+    "Label (k=K)" for the legend."""
+    cols, markers = styles
+    ax.plot(
+        x,
+        y,
+        marker=markers[family],
+        ms=ms,
+        lw=lw,
+        color=cols[family],
+        ls="--" if family == "se3" else "-",
+        label=f"{FAMILIES[family].label} (k={FAMILIES[family].k})",
+    )
+
+
 def _ratio_band(ax: Axes, factor: float) -> None:
     """The shaded band of ratios ≤ ``factor`` (this run ÷ paper) and its dashed edge, on a ratio-vs-step panel."""
     ax.axhspan(1e-3, factor, color="0.93", zorder=0)

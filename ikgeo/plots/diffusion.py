@@ -7,7 +7,15 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
-from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _metric_label, robot_colour, shades
+from ikgeo.plots._style import (
+    _family_legend,
+    _family_line,
+    _family_styles,
+    _log_axis,
+    _metric_label,
+    robot_colour,
+    shades,
+)
 from ikgeo.robots import ROBOTS
 
 __all__ = ["learning_curves", "START_LABELS", "sample_starts"]
@@ -29,17 +37,7 @@ def learning_curves(result: dict, paper: dict) -> Figure:
             if not len(v) or np.isnan(v).all():
                 continue
             drawn = True
-            lab = f"{FAMILIES[fam].label} (k={fams[fam]['k']})"
-            ax.plot(
-                steps,
-                v,
-                marker=markers[fam],
-                ms=2.5,
-                lw=1.1,
-                color=cols[fam],
-                ls="--" if fam == "se3" else "-",
-                label=lab,
-            )
+            _family_line(ax, steps, v, fam, (cols, markers), ms=2.5, lw=1.1)
             if paper[fam][metric] is not None:
                 ax.plot(
                     [steps[-1] * 1.04],

@@ -9,8 +9,7 @@ import matplotlib.ticker
 import numpy as np
 from matplotlib.figure import Figure
 
-from ikgeo.constraints import FAMILIES
-from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _metric_label
+from ikgeo.plots._style import _family_legend, _family_line, _family_styles, _log_axis, _metric_label
 from ikgeo.robots import ROBOTS
 
 __all__ = ["size_sweep"]
@@ -27,16 +26,7 @@ def size_sweep(result: dict) -> Figure:
             v = np.array([np.nan if x is None else x for x in e[metric]], dtype=float)
             if np.isnan(v).all():
                 continue
-            ax.plot(
-                e["sizes"],
-                v,
-                marker=markers[fam],
-                ms=3.5,
-                lw=1.2,
-                color=cols[fam],
-                ls="--" if fam == "se3" else "-",
-                label=f"{FAMILIES[fam].label} (k={e['k']})",
-            )
+            _family_line(ax, e["sizes"], v, fam, (cols, markers), ms=3.5, lw=1.2)
         sizes = result["params"]["sizes"]
         ax.set_xscale("log")
         ax.set_xticks(sizes, [f"{n:,}" for n in sizes])

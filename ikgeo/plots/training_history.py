@@ -10,7 +10,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ikgeo.constraints import FAMILIES, FAMILY_NAMES
-from ikgeo.plots._style import _family_legend, _family_styles, _log_axis, _ratio_band
+from ikgeo.plots._style import _family_legend, _family_line, _family_styles, _log_axis, _ratio_band
 from ikgeo.robots import ROBOTS
 
 __all__ = ["training_history", "width_probe"]
@@ -86,16 +86,7 @@ def training_history(result: dict, factor: float = 2.0) -> Figure:
     for fam in FAMILY_NAMES:
         e = result["intrinsic_dim"][fam]
         share = np.array(e["exact_targets"], dtype=float) / e["targets"]
-        ax.plot(
-            steps / 1e3,
-            share,
-            marker=markers[fam],
-            ms=3,
-            lw=1.1,
-            color=cols[fam],
-            ls="--" if fam == "se3" else "-",
-            label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})",
-        )
+        _family_line(ax, steps / 1e3, share, fam, (cols, markers), ms=3, lw=1.1)
     ax.axhline(0.5, color="0.4", lw=0.9, ls="--")
     ax.set_ylim(-0.03, 1.03)
     _log_axis(ax, "x")
@@ -176,16 +167,7 @@ def width_probe(probe: dict | None, factor: float = 2.0) -> Figure | None:
         e = probe["intrinsic_dim"][fam]
         colour = cols[fam]
         share = np.array(e["exact_targets"]["base"], dtype=float) / e["targets"]
-        ax.plot(
-            base_x,
-            share,
-            marker=markers[fam],
-            ms=3,
-            lw=1.1,
-            color=colour,
-            ls="--" if fam == "se3" else "-",
-            label=f"{FAMILIES[fam].label} (k={FAMILIES[fam].k})",
-        )
+        _family_line(ax, base_x, share, fam, (cols, markers), ms=3, lw=1.1)
         ax.plot(
             probe_x,
             np.array(e["exact_targets"]["probe"], dtype=float) / e["targets"],
