@@ -21,8 +21,8 @@ import pytest
 import torch
 
 from ikgeo import data
+from ikgeo.analysis import kept_results as kr
 from ikgeo.analysis import size_ablation as sa
-from ikgeo.analysis import training_history as th
 from ikgeo.paths import REPO, SEAL, atomic_write, read_sealed_json, write_sealed_json
 
 # the points at which the driver kills its process: "<what>:<n>" kills at the n-th call of <what>
@@ -347,10 +347,10 @@ def test_damaged_kept_history_result_is_measured_again(tmp_path):
     copy.write_text(kept.read_text())
     body = read_sealed_json(copy)
     keys = body["study_keys"]
-    assert set(th._read_stored(copy, keys)) == set(th.STUDIES)
+    assert set(kr.read_stored(copy, keys)) == set(kr.STUDIES)
     copy.write_text(kept.read_text().replace('"step": ', '"step": 1', 1))
     with pytest.warns(UserWarning, match="kept training-history result"):
-        assert th._read_stored(copy, keys) == {}
+        assert kr.read_stored(copy, keys) == {}
 
 
 def test_every_committed_kept_file_is_sealed_and_intact():

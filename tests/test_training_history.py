@@ -182,21 +182,22 @@ def test_final_results_are_reused_only_at_default_parameters(run_with_history):
 def test_reused_final_results_are_kept_for_later_runs(run_with_history, monkeypatch):
     """Results read from the sections' files for the final checkpoint are also kept as that checkpoint's results
     file, so a history taken after the run is extended does not measure this step again."""
+    from ikgeo.analysis import kept_results as kr
     from ikgeo.analysis import training_history as th
 
     final = committed_checkpoints("ur5", "smoke")[-1]
     measured = run_history_study(
         "ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False
     )
-    fast_file = th.stored_results_file("ur5", "smoke", final, 0, FAST)
+    fast_file = kr.stored_results_file("ur5", "smoke", final, 0, FAST)
     assert fast_file.name.startswith("results-")  # a non-default study: in the cache, not among the results
-    fast = th._read_stored(fast_file, th._study_keys(final, 0, FAST))
+    fast = kr.read_stored(fast_file, kr.study_keys(final, 0, FAST))
     assert set(fast) == set(th.STUDIES)
     monkeypatch.setattr(th, "_reuse", lambda *a, **k: fast)  # as if the pages had written these results
-    kept = th.stored_results_file("ur5", "smoke", final)
+    kept = kr.stored_results_file("ur5", "smoke", final)
     assert kept.parent == run_with_history[0] / "results" / "smoke" / "ur5" / "history" and not kept.exists()
     reused = run_history_study("ur5", "smoke", checkpoints=[final], progress=False, write=False)
-    assert th._read_stored(kept, th._study_keys(final, 0, {})) == fast
+    assert kr.read_stored(kept, kr.study_keys(final, 0, {})) == fast
     assert json.loads(kept.read_text())["step"] == 40
     assert reused["samples"] == measured["samples"]
 
@@ -204,17 +205,17 @@ def test_reused_final_results_are_kept_for_later_runs(run_with_history, monkeypa
 def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_path, monkeypatch):
     """With every checkpoint's results file in place, a clone with an empty cache measures nothing; a file
     measured under another study key (other source, data version or checkpoint) is measured again."""
-    from ikgeo.analysis import training_history as th
+    from ikgeo.analysis import kept_results as kr
     from ikgeo.diffusion import evaluate
 
     monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
     monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
     cks = committed_checkpoints("ur5", "smoke")
     run_history_study("ur5", "smoke", checkpoints=cks[-1:], study_parameters=FAST, progress=False, write=False)
-    fast = th._read_stored(th.stored_results_file("ur5", "smoke", cks[-1], 0, FAST), th._study_keys(cks[-1], 0, FAST))
-    code = th._read_code(th.stored_results_file("ur5", "smoke", cks[-1], 0, FAST))
+    fast = kr.read_stored(kr.stored_results_file("ur5", "smoke", cks[-1], 0, FAST), kr.study_keys(cks[-1], 0, FAST))
+    code = kr.read_code(kr.stored_results_file("ur5", "smoke", cks[-1], 0, FAST))
     for ck in cks:  # as a clone holds them: one results file per checkpoint (the fast study's stand in for them)
-        th._write_stored(th.stored_results_file("ur5", "smoke", ck), th._study_keys(ck, 0, {}), ck, fast, code)
+        kr.write_stored(kr.stored_results_file("ur5", "smoke", ck), kr.study_keys(ck, 0, {}), ck, fast, code)
 
     def no_measuring(*a, **k):
         raise AssertionError("measured a checkpoint whose results were kept")
@@ -222,8 +223,8 @@ def test_kept_results_spare_a_fresh_clone_the_measuring(run_with_history, tmp_pa
     monkeypatch.setattr(evaluate, "samples_report", no_measuring)
     res = run_history_study("ur5", "smoke", progress=False, write=False)
     assert res["params"]["steps"] == [20, 40]
-    first = th.stored_results_file("ur5", "smoke", cks[0])
-    th._write_stored(first, {**th._study_keys(cks[0], 0, {}), "samples": "another-study-key"}, cks[0], fast, code)
+    first = kr.stored_results_file("ur5", "smoke", cks[0])
+    kr.write_stored(first, {**kr.study_keys(cks[0], 0, {}), "samples": "another-study-key"}, cks[0], fast, code)
     with pytest.raises(AssertionError, match="measured a checkpoint"):
         run_history_study("ur5", "smoke", progress=False, write=False)
 
@@ -232,24 +233,24 @@ def test_a_changed_study_is_the_only_one_measured_again(run_with_history, tmp_pa
     """When one study's key differs (its source changed, say), only that study of the checkpoint is measured
     again; the other two are read back, and the file is rewritten with the new key and result."""
     from ikgeo.analysis import id_study, interp_study
-    from ikgeo.analysis import training_history as th
+    from ikgeo.analysis import kept_results as kr
     from ikgeo.diffusion import evaluate
 
     monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
     monkeypatch.setenv("IKGEO_RESULTS", str(tmp_path / "results"))
     final = committed_checkpoints("ur5", "smoke")[-1]
     run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False)
-    keys = th._study_keys(final, 0, FAST)
-    store = th.stored_results_file("ur5", "smoke", final, 0, FAST)
-    fast = th._read_stored(store, keys)
-    th._write_stored(
+    keys = kr.study_keys(final, 0, FAST)
+    store = kr.stored_results_file("ur5", "smoke", final, 0, FAST)
+    fast = kr.read_stored(store, keys)
+    kr.write_stored(
         store,
         {**keys, "intrinsic_dim": "an-older-source"},
         final,
         {**fast, "intrinsic_dim": {"stale": True}},
-        th._read_code(store),
+        kr.read_code(store),
     )
-    assert set(th._read_stored(store, keys)) == {"samples", "interpolation"}
+    assert set(kr.read_stored(store, keys)) == {"samples", "interpolation"}
 
     def no_measuring(*a, **k):
         raise AssertionError("measured a study whose results were kept")
@@ -261,40 +262,42 @@ def test_a_changed_study_is_the_only_one_measured_again(run_with_history, tmp_pa
     monkeypatch.setattr(id_study, "run_id_study", lambda *a, **k: measured.append(1) or real_id(*a, **k))
     run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False)
     assert measured == [1]
-    assert th._read_stored(store, keys) == fast  # the ID study measured again, to the same result
+    assert kr.read_stored(store, keys) == fast  # the ID study measured again, to the same result
     assert json.loads(store.read_text())["study_keys"] == keys
 
 
 def test_each_study_key_covers_only_its_own_parameters():
     """Each study's key hashes only its own parameters (and the checkpoint, seed and data version)."""
+    from ikgeo.analysis import kept_results as kr
     from ikgeo.analysis import training_history as th
 
     ck = th.Checkpoint(step=1, commit=None, path=None, sha256="0" * 64, wall_seconds=None)
-    a, b = th._study_keys(ck, 0, {}), th._study_keys(ck, 0, {"intrinsic_dim": {"t": 25}})
+    a, b = kr.study_keys(ck, 0, {}), kr.study_keys(ck, 0, {"intrinsic_dim": {"t": 25}})
     assert a["intrinsic_dim"] != b["intrinsic_dim"] and a["samples"] == b["samples"]
     assert a["interpolation"] == b["interpolation"]
-    assert th._study_keys(ck, 1, {})["samples"] != a["samples"]
+    assert kr.study_keys(ck, 1, {})["samples"] != a["samples"]
 
 
 def test_a_study_whose_code_changed_is_measured_again(run_with_history, tmp_path, monkeypatch):
     """A kept result whose recorded code the package no longer holds (a function the study ran was edited) is
     not read back; the others are, and the record names functions the study really ran."""
+    from ikgeo.analysis import kept_results as kr
     from ikgeo.analysis import training_history as th
     from ikgeo.code_keys import current_fingerprints, package_index
 
     monkeypatch.setenv("IKGEO_CACHE", str(tmp_path / "fresh-cache"))
     final = committed_checkpoints("ur5", "smoke")[-1]
     run_history_study("ur5", "smoke", checkpoints=[final], study_parameters=FAST, progress=False, write=False)
-    keys = th._study_keys(final, 0, FAST)
-    store = th.stored_results_file("ur5", "smoke", final, 0, FAST)
-    code = th._read_code(store)
+    keys = kr.study_keys(final, 0, FAST)
+    store = kr.stored_results_file("ur5", "smoke", final, 0, FAST)
+    code = kr.read_code(store)
     index = package_index()
     assert index.fingerprint("ikgeo.analysis.id_study", "run_id_study") in code["intrinsic_dim"]
     assert index.fingerprint("ikgeo.analysis.id_study", "run_id_study") not in code["interpolation"]
     assert index.fingerprint("ikgeo.diffusion", "load_model") in code["samples"]
-    assert set(th._read_stored(store, keys)) == set(th.STUDIES)
+    assert set(kr.read_stored(store, keys)) == set(th.STUDIES)
     edited = current_fingerprints() - {index.fingerprint("ikgeo.analysis.id_study", "run_id_study")}
-    assert set(th._read_stored(store, keys, edited)) == {"samples", "interpolation"}
+    assert set(kr.read_stored(store, keys, edited)) == {"samples", "interpolation"}
 
 
 def test_outside_git_only_the_current_checkpoint(run_with_history, tmp_path, monkeypatch):
@@ -399,6 +402,7 @@ def test_committed_kept_results_are_current(robot, monkeypatch):
     and the package still holds every function its study ran. A change to such a function makes the history
     page measure every checkpoint again (hours at cpu): this test names them, so the change is made knowingly
     (re-measure with `python -m ikgeo history`, in the background)."""
+    from ikgeo.analysis import kept_results as kr
     from ikgeo.analysis import training_history as th
     from ikgeo.code_keys import current_fingerprints, missing
     from ikgeo.paths import REPO, results_dir
@@ -408,7 +412,7 @@ def test_committed_kept_results_are_current(robot, monkeypatch):
     for f in sorted((results_dir("cpu", robot) / "history").glob("*.json")):
         kept = json.loads(f.read_text())
         ck = th.Checkpoint(kept["step"], None, None, kept["sha256"], None)
-        assert kept["study_keys"] == th._study_keys(ck, 0, {}), f"{f.name}: key differs"
+        assert kept["study_keys"] == kr.study_keys(ck, 0, {}), f"{f.name}: key differs"
         for study in th.STUDIES:
             gone = missing(kept["study_code"][study], current)
             assert not gone, f"{f.name}: {study} ran code that has changed since ({len(gone)} functions)"

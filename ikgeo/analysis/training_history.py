@@ -50,16 +50,21 @@ Keys:
 
 from __future__ import annotations
 
-import hashlib
-import json
-import warnings
 from collections.abc import Callable, Sequence
-from pathlib import Path
 
 import numpy as np
 
 from ikgeo.analysis import id_study, interp_study
 from ikgeo.analysis.checkpoints import Checkpoint, committed_checkpoints
+from ikgeo.analysis.kept_results import (
+    STUDIES,
+    current_code,
+    read_code,
+    read_stored,
+    stored_results_file,
+    study_keys,
+    write_stored,
+)
 from ikgeo.analysis.scorecard import (
     FACTOR,
     error_ratios,
@@ -68,12 +73,11 @@ from ikgeo.analysis.scorecard import (
     sample_verdicts,
 )
 from ikgeo.analysis.t_bar_rule import divergence_levels
-from ikgeo.code_keys import CodeTrace, current_fingerprints, fingerprint_of, missing, package_index
+from ikgeo.code_keys import CodeTrace, fingerprint_of, package_index
 from ikgeo.config import Preset
 from ikgeo.constraints import FAMILY_NAMES
-from ikgeo.data import DATA_VERSION
 from ikgeo.diffusion import evaluate, load_model
-from ikgeo.paths import cache_dir, read_results, read_sealed_json, results_dir, write_results, write_sealed_json
+from ikgeo.paths import read_results, write_results
 from ikgeo.presets import get_preset
 from ikgeo.robots import Robot, load_robot
 
@@ -150,9 +154,6 @@ def _reuse(preset: Preset, robot: str, step: int, seed: int):
     return out if all(same) else None
 
 
-STUDIES = ("samples", "intrinsic_dim", "interpolation")
-
-
 def _levels_differ(interpolation: dict, intrinsic_dim: dict) -> bool:
     """Whether an interpolation result read its t̄ off another ID result than ``intrinsic_dim`` (the paper's rule,
     :mod:`ikgeo.analysis.t_bar_rule`): then it must be measured again, even though its own key and code hold."""
@@ -160,93 +161,10 @@ def _levels_differ(interpolation: dict, intrinsic_dim: dict) -> bool:
     return levels is not None and levels != divergence_levels(intrinsic_dim)
 
 
-def _study_keys(ck: Checkpoint, seed: int, kw: dict) -> dict[str, str]:
-    """Cache key of each of one checkpoint's three results (study name → key): its sha256, the seed, that study's
-    parameters and the data version. The code each result was measured with is kept beside it (``study_code``) and
-    checked on reading (:func:`_read_stored`)."""
-    return {
-        study: hashlib.sha256(
-            json.dumps([ck.sha256, seed, kw.get(study, {}), DATA_VERSION], sort_keys=True, default=list).encode()
-        ).hexdigest()[:16]
-        for study in STUDIES
-    }
-
-
 def exact_targets(id_family: dict) -> int:
     """How many targets' median Score-SVD† equals the analytic n − k, in one family's entry of an ID study's
     ``families`` (``intrinsic_dim.json``)."""
     return int(sum(v == id_family["analytic_id"] for v in id_family["per_target"]["score_svd_dagger"]))
-
-
-def stored_results_file(
-    robot: str, preset: str, ck: Checkpoint, seed: int = 0, study_parameters: dict | None = None
-) -> Path:
-    """Where one checkpoint's three results are kept. At the default study (seed 0, no ``study_parameters``) they
-    are committed beside the run's results, ``results/<preset>/<robot>/history/<step>-<sha256[:12]>.json``, so a
-    fresh clone does not measure the earlier checkpoints again (tens of minutes each at ``cpu``); any other
-    study's go to the cache, ``$IKGEO_CACHE/history/<robot>-<preset>/results-<hash>.json``
-    (the hash of the checkpoint's sha256, the seed and the parameters)."""
-
-    if seed == 0 and not study_parameters:
-        return results_dir(preset, robot) / "history" / f"{ck.step:07d}-{ck.sha256[:12]}.json"
-    name = hashlib.sha256(json.dumps([ck.sha256, seed, study_parameters], sort_keys=True, default=list).encode())
-    return cache_dir() / "history" / f"{robot}-{preset}" / f"results-{name.hexdigest()[:16]}.json"
-
-
-def _read_stored(path: Path, keys: dict[str, str], current: set[str] | None = None) -> dict:
-    """The results kept at ``path`` (study name → result) of the studies whose kept key equals ``keys``' and whose
-    recorded code (``study_code``: the fingerprints of every function the study ran, :mod:`ikgeo.code_keys`) the
-    package still holds (``current``, default :func:`ikgeo.code_keys.current_fingerprints`). The others are
-    missing: their checkpoint, parameters, data version or code differ, so they must be measured again. Empty
-    when there is no file, and when the file no longer matches the content hash recorded when it was written
-    (:func:`ikgeo.paths.read_sealed_json`, which says so in one line)."""
-    kept = read_sealed_json(path, "kept training-history result")
-    if kept is None:
-        return {}
-    current = current_fingerprints() if current is None else current
-    code = kept.get("study_code", {})
-    return {
-        name: kept[name]
-        for name in STUDIES
-        if kept.get("study_keys", {}).get(name) == keys[name] and name in code and not missing(code[name], current)
-    }
-
-
-def _read_code(path: Path) -> dict[str, list[str]]:
-    """The ``study_code`` kept at ``path`` (study name → fingerprints), empty when there is no (intact) file."""
-    return (_read_quietly(path) or {}).get("study_code", {})
-
-
-def _read_quietly(path: Path) -> dict | None:
-    """:func:`ikgeo.paths.read_sealed_json` without its warning (:func:`_read_stored` gives it once per file)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        return read_sealed_json(path)
-
-
-def _write_stored(path: Path, keys: dict[str, str], ck: Checkpoint, res: dict, code: dict[str, list[str]]) -> None:
-    write_sealed_json(
-        path,
-        {
-            "study_keys": keys,
-            "study_code": {k: code[k] for k in STUDIES},
-            "step": ck.step,
-            "sha256": ck.sha256,
-            **{k: res[k] for k in STUDIES},
-        },
-    )
-
-
-def _current_code(robot: str, preset: str, study: str, current: set[str]) -> list[str] | None:
-    """A ``study_code`` record of ``study`` kept for ``robot`` at ``preset`` (committed or cached) that the package's
-    code still holds: what the study runs today, for a result read from a section's results file (measured by the
-    page, not under a trace). None when no kept record is current."""
-    folders = (results_dir(preset, robot) / "history", cache_dir() / "history" / f"{robot}-{preset}")
-    for file in (f for folder in folders if folder.exists() for f in sorted(folder.glob("*.json"))):
-        code = _read_code(file).get(study)
-        if code and not missing(code, current):
-            return code
-    return None
 
 
 def run_history_study(
@@ -288,13 +206,13 @@ def run_history_study(
         bar.set_postfix_str(f"step {ck.step}")
         with CodeTrace() as loading:
             tm = load_model(robot.name, preset, path=ck.path)
-        keys = _study_keys(ck, seed, kw)
+        keys = study_keys(ck, seed, kw)
         store = stored_results_file(robot.name, preset.name, ck, seed, kw)
-        kept = _read_stored(store, keys, current)
-        res, code = dict(kept), {k: v for k, v in _read_code(store).items() if k in kept}
+        kept = read_stored(store, keys, current)
+        res, code = dict(kept), {k: v for k, v in read_code(store).items() if k in kept}
         if len(kept) < len(STUDIES) and reuse_results and ck.commit is None and not kw:
             reused = _reuse(preset, robot.name, tm.step, seed)
-            records = {k: _current_code(robot.name, preset.name, k, current) for k in STUDIES if k not in kept}
+            records = {k: current_code(robot.name, preset.name, k, current) for k in STUDIES if k not in kept}
             if reused is not None and all(records.values()):  # kept below, so that an extended run skips this step
                 res, code = {**reused, **res}, {**records, **code}
         for name in STUDIES:  # tens of minutes at cpu: say which study runs
@@ -325,8 +243,8 @@ def run_history_study(
                     )
             code[name] = fingerprint_of(loading.executed | trace.executed, index)
         if len(kept) < len(STUDIES):
-            _write_stored(store, keys, ck, res, code)
-            res = _read_stored(store, keys, current)  # as a later run reads it back (tuples become lists)
+            write_stored(store, keys, ck, res, code)
+            res = read_stored(store, keys, current)  # as a later run reads it back (tuples become lists)
         per_step.append(res)
     steps = [ck.step for ck in cks]
     id_params = per_step[-1]["intrinsic_dim"]["params"]
