@@ -39,7 +39,7 @@ def local_pca_dimensions(spectra: np.ndarray, ratio: float) -> np.ndarray:
 
 def baselines(q: np.ndarray) -> dict[str, float]:
     """Neighbourhood estimates of one point cloud q (N,n) in joint space: MLE and TwoNN from scikit-dimension,
-    local PCA batched (:func:`local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``). Every
+    local PCA batched (:func:`~ikgeo.analysis.neighbourhood.local_pca_spectra`, the same dimensions as scikit-dimension's ``lPCA``). Every
     estimate is NaN for fewer than ``MIN_POINTS`` distinct points. Duplicates are merged first: a zero distance
     makes MLE and TwoNN undefined, and with them gone and ``MIN_POINTS`` points none of scikit-dimension's
     warnings (neighbours ≥ points, duplicate points) can arise, so none is filtered."""
