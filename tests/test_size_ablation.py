@@ -32,6 +32,22 @@ def test_cells_run_once_then_are_skipped(env):
     assert not (sa.cell_dir(todo[0]) / "resume.pt").exists()
 
 
+def test_a_cell_reports_all_its_training_time(env, monkeypatch):
+    """wall_s is the training time ``meta.json`` records (summed over the parts of a resumed cell, here stood in
+    for by an earlier part of 1,000 s) plus the evaluation, not only the time of the last process."""
+    real = sa.train
+
+    def resumed(*args, **kwargs):
+        out = real(*args, **kwargs)
+        meta = kwargs["out_dir"] / "meta.json"
+        meta.write_text(json.dumps({**json.loads(meta.read_text()), "wall_seconds": 1000.0}))
+        return out
+
+    monkeypatch.setattr(sa, "train", resumed)
+    result = sa.run_cell(sa.Cell("ur5", "line", min(ABLATIONS["smoke"].sizes), "smoke"))
+    assert 1000.0 <= result["wall_s"] < 1000.0 + 600
+
+
 def test_collect_needs_every_cell_and_names_the_command(env):
     with pytest.raises(FileNotFoundError, match="python -m ikgeo ablation --preset smoke --robot panda"):
         sa.collect("panda", "smoke")

@@ -14,7 +14,8 @@ never reuse a stale cell.
 
 * ``params``: robot, preset, sizes, model and training settings, samples per target, seed;
 * ``families.<family>``: ``analytic_id``, ``k``, ``sizes`` (list of N), ``pos_mm`` and
-  ``orn_deg`` (lists over N; null where the family does not fix it), ``wall_s`` (per cell),
+  ``orn_deg`` (lists over N; null where the family does not fix it), ``wall_s`` (per cell: its training time as
+  ``meta.json`` records it, summed over the parts of a resumed cell, plus its evaluation),
   ``joint`` (``pos_mm``/``orn_deg`` of the jointly-trained model on the same targets, from
   ``samples.json``; null when that file is missing).
 """
@@ -108,7 +109,6 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
         torch.set_num_threads(threads)
     preset, abl, key = _settings(cell.preset)
     robot = load_robot(cell.robot)
-    t0 = time.perf_counter()
     ds = _subset(data.build(robot, preset, "train", progress=False), cell.family, cell.size, abl.seed)
     out.mkdir(parents=True, exist_ok=True)
     train(
@@ -123,6 +123,8 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
         train_config=abl.train,
         identity_extra={"ablation": key, "family": cell.family, "size": cell.size},
     )
+    trained_s = json.loads((out / "meta.json").read_text())["wall_seconds"]  # every part, across resumes
+    t0 = time.perf_counter()
     tm = load_model(robot, preset, path=out / "ema.pt")  # evaluation on the CPU
     ev = data.build(robot, preset, "eval", progress=False)
     tids = ev.family_targets(cell.family)
@@ -141,7 +143,7 @@ def run_cell(cell: Cell, threads: int | None = 1, progress: bool = False) -> dic
         "samples": int(len(pos)),
         "targets": int(len(tids)),
         "steps": abl.train.steps,
-        "wall_s": round(time.perf_counter() - t0, 1),
+        "wall_s": round(trained_s + time.perf_counter() - t0, 1),
     }
     write_sealed_json(done, result)
     (out / "resume.pt").unlink(missing_ok=True)  # the finished cell needs only ema.pt and result.json
