@@ -39,6 +39,30 @@ def _ratio_line(
     )
 
 
+_SECTIONS = {"samples": "DDIM samples", "interpolation": "linear interpolation"}  # the two ratio panels' titles
+
+
+def _ratio_panels(axes: Sequence[Axes], ratios: list[dict], factor: float, keys: Sequence[str]):
+    """The two ratio panels (samples, interpolation) with their ≤ ``factor`` band drawn: yields each panel's axes,
+    section, rows of ``ratios`` and y limits (low, top) that hold every value of those rows under ``keys``."""
+    for ax, section in zip(axes[:2], _SECTIONS):
+        _ratio_band(ax, factor)
+        rows = [x for x in ratios if x["section"] == section]
+        values = np.array([v for row in rows for k in keys for v in _floats(row[k])])
+        finite = values[np.isfinite(values)]
+        top = max(factor * 1.5, finite.max() * 1.3) if finite.size else factor * 1.5
+        low = min(1.0, finite.min() / 1.3) if finite.size else 1.0
+        yield ax, section, rows, (low, top)
+
+
+def _finish_ratio_panel(ax: Axes, section: str, limits: tuple[float, float], pad: float | None = None) -> None:
+    """Log y between ``limits``, the panel's y label and title."""
+    _log_axis(ax, "y")
+    ax.set_ylim(*limits)
+    ax.set_ylabel("this run ÷ paper (median error)")
+    ax.set_title(_SECTIONS[section], fontsize=9, pad=pad)
+
+
 def training_history(result: dict, factor: float = 2.0) -> Figure:
     """Three panels over the committed checkpoints of a run (``result``: ``training_history.json``): sample and
     linear-interpolation errors ÷ the paper's (log–log, one line per family and metric, the band ≤ ``factor``
@@ -51,13 +75,10 @@ def training_history(result: dict, factor: float = 2.0) -> Figure:
     goal = [r["steps_to_goal"] for r in missing.values() if r["steps_to_goal"]]
     x_hi = min(max([steps[-1] * 1.3, *goal]), steps[-1] * 30)
     fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
-    for ax, section in zip(axes[:2], ("samples", "interpolation")):
-        _ratio_band(ax, factor)
-        top, low = factor * 1.5, 1.0
-        for row in (x for x in result["ratios"] if x["section"] == section):
+    for ax, section, rows, limits in _ratio_panels(axes, result["ratios"], factor, ["ratio"]):
+        for row in rows:
             fam, metric = row["family"], row["metric"]
             r = _floats(row["ratio"])
-            top, low = max(top, np.nanmax(r) * 1.3), min(low, np.nanmin(r) / 1.3)
             miss = missing.get((section, fam, metric))
             colour = cols[fam]
             _ratio_line(
@@ -76,12 +97,9 @@ def training_history(result: dict, factor: float = 2.0) -> Figure:
                 fit = r[-1] * (xs / steps[-1]) ** miss["slope"]
                 ax.plot(xs / 1e3, fit, color=colour, lw=0.9, ls=(0, (2, 2)))
         _log_axis(ax, "x")
-        _log_axis(ax, "y")
+        _finish_ratio_panel(ax, section, limits)
         ax.set_xlim(steps[0] / 1e3 / 1.2, x_hi / 1e3)
-        ax.set_ylim(low, top)
         ax.set_xlabel("training step [×1000]")
-        ax.set_ylabel("this run ÷ paper (median error)")
-        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9)
     ax = axes[2]
     for fam in FAMILY_NAMES:
         e = result["intrinsic_dim"][fam]
@@ -131,14 +149,11 @@ def width_probe(probe: dict | None, factor: float = 2.0) -> Figure | None:
     cols, markers = _family_styles(robot)
     fig, axes = plt.subplots(1, 3, figsize=(8.6, 2.9))
     narrow, wide = p["base_model"]["width"], p["probe_model"]["width"]
-    for ax, section in zip(axes[:2], ("samples", "interpolation")):
-        _ratio_band(ax, factor)
-        top, low = factor * 1.5, 1.0
-        for row in (x for x in probe["ratios"] if x["section"] == section):
+    for ax, section, rows, limits in _ratio_panels(axes, probe["ratios"], factor, ["base", "probe"]):
+        for row in rows:
             fam, metric = row["family"], row["metric"]
             r = _floats(row["base"])
             q = _floats(row["probe"])
-            top, low = max(top, np.nanmax([*r, *q]) * 1.3), min(low, np.nanmin([*r, *q]) / 1.3)
             miss = r[-1] > factor
             colour = cols[fam]
             _ratio_line(ax, base_x, r, colour, markers[fam], metric, bool(miss))
@@ -155,13 +170,10 @@ def width_probe(probe: dict | None, factor: float = 2.0) -> Figure | None:
                 lw=0.8 if miss else 0.5,
             )
         _probe_steps(ax, probe_x, p["probe_steps"])
-        _log_axis(ax, "y")
-        ax.set_ylim(low, top)
+        _finish_ratio_panel(ax, section, limits, pad=10)
         for x, s in zip(base_x, p["base_steps"]):  # the run's step at each checkpoint
-            ax.text(x, low * 1.04, f"{s // 1000}k", fontsize=6, ha="center", va="bottom", color="0.35")
+            ax.text(x, limits[0] * 1.04, f"{s // 1000}k", fontsize=6, ha="center", va="bottom", color="0.35")
         ax.set_xlabel("parameters × training steps [×10⁹]")
-        ax.set_ylabel("this run ÷ paper (median error)")
-        ax.set_title("DDIM samples" if section == "samples" else "linear interpolation", fontsize=9, pad=10)
     ax = axes[2]
     for fam in FAMILY_NAMES:
         e = probe["intrinsic_dim"][fam]
